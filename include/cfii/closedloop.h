@@ -1,0 +1,69 @@
+/*
+ * closedloop.h: the closed loop assembled from a scenario: one state vector
+ * (plant states, exosystem states, then each subsystem's actuator and
+ * controller states), its right-hand side, a Jacobian that is exact in the
+ * stiff last-step terms, and the named signals written as CSV columns.
+ */
+#ifndef CFII_CLOSEDLOOP_H
+#define CFII_CLOSEDLOOP_H
+
+#include <stddef.h>
+
+#include "cfii/error.h"
+#include "cfii/scenario.h"
+
+typedef struct cl_model cl_model;
+
+/* Compiles every expression of the scenario and lays out the state. The
+ * scenario must outlive the model. */
+cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg);
+void cl_free(cl_model *m);
+
+size_t cl_size(const cl_model *m);
+
+/* Initial state at the scenario's start time (controller.md section 5). */
+cfii_status cl_initial(cl_model *m, double *y0, cfii_msg *msg);
+
+/* Right-hand side. Returns 0, or 1 when a state or a derivative is not finite
+ * (recorded: see cl_bad). Never allocates, never prints. */
+int cl_rhs(cl_model *m, double t, const double *y, double *ydot);
+
+/* Describes the last non-finite value cl_rhs met ("derivative of s1.v at t = ..."). */
+int cl_bad(const cl_model *m, char *buf, size_t size);
+
+/* Jacobian, column-major with leading dimension ny: difference quotients for
+ * the smooth part (CVODE's increments, from the error weights ewt, the step h
+ * and f(t, y) in fy) and the exact derivative of w in each actuator row.
+ * tmp must hold 2*ny doubles. Returns like cl_rhs. */
+int cl_jac(cl_model *m, double t, const double *y, const double *fy, const double *ewt, double h,
+           double *J, double *tmp);
+
+/* Name of state component i ("x11", "d1.eta1", "s1.v", "s1.zf2", ...). */
+void cl_state_name(const cl_model *m, size_t i, char *buf, size_t size);
+
+/* Indices of the actuator states v_j, one per subsystem. */
+size_t cl_nsub(const cl_model *m);
+size_t cl_v_index(const cl_model *m, size_t j);
+
+/* v_j' as a function of v_j alone at the last evaluation (for the projected
+ * Newton iteration): chihat is taken from y. */
+double cl_vrate(const cl_model *m, size_t j, double v, const double *y);
+
+/* Signals, in CSV order: t, plant states, disturbances, then per subsystem
+ * S.yr, S.y, S.e, S.v, S.u, S.w, S.chihat (S.nussbaum_X), S.est<i>_<k>, S.dhat<i>. */
+size_t cl_ncolumns(const cl_model *m);
+const char *cl_column_name(const cl_model *m, size_t c);
+long cl_column_index(const cl_model *m, const char *name);
+
+/* Evaluates every signal at (t, y) into row (cl_ncolumns values). Returns like cl_rhs. */
+int cl_signals(cl_model *m, double t, const double *y, double *row);
+
+/* Per subsystem: its name, saturation limit, and the columns of e, v and u. */
+typedef struct cl_subinfo {
+    const char *name;
+    double uM;
+    size_t col_e, col_v, col_u;
+} cl_subinfo;
+void cl_subsystem(const cl_model *m, size_t j, cl_subinfo *info);
+
+#endif

@@ -1,0 +1,33 @@
+/*
+ * integrator.h: time integration of a closed loop with CVODE (BDF, Newton,
+ * dense direct linear solver). The only module that sees SUNDIALS.
+ */
+#ifndef CFII_INTEGRATOR_H
+#define CFII_INTEGRATOR_H
+
+#include "cfii/closedloop.h"
+#include "cfii/error.h"
+#include "cfii/scenario.h"
+
+typedef struct integ_stats {
+    long steps, rhs_evals, jac_evals, lin_setups, nonlin_iters, nonlin_fails, err_fails;
+    long rhs_evals_jac; /* right-hand sides spent on the Jacobian */
+    long projections;   /* actuator-row scalar solves (projected Newton) */
+    double t_reached, last_step;
+    int order;
+} integ_stats;
+
+/* Called at each output time with the state there; a non-zero return stops
+ * the run with that status (it should have set the message). */
+typedef cfii_status (*integ_output_fn)(void *ud, double t, const double *y, cfii_msg *msg);
+
+/* Integrates from s->t0 to s->tend, calling out() at t0 and at every output
+ * step (CVODE's interpolation, CV_NORMAL). On a solver failure returns
+ * CFII_ESOLVER with the time reached, CVODE's reason and a hint. */
+cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, void *ud,
+                      integ_stats *stats, cfii_msg *msg);
+
+/* SUNDIALS version string, for the summary. */
+const char *integ_sundials_version(void);
+
+#endif

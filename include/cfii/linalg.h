@@ -1,0 +1,17 @@
+/*
+ * linalg.h: the small dense linear algebra the load-time checks need,
+ * delegated to LAPACK.
+ */
+#ifndef CFII_LINALG_H
+#define CFII_LINALG_H
+
+#include "cfii/error.h"
+
+/* Largest real part of the eigenvalues of the n x n row-major matrix A (LAPACK dgeev). */
+cfii_status la_max_real_eig(const double *A, int n, double *maxre);
+
+/* Companion matrix (48) of the paper for c_1..c_{m}: A[i][0] = -c_i, A[i][i+1] = 1.
+ * out must hold m*m doubles. */
+void la_companion(const double *c, int m, double *out);
+
+#endif

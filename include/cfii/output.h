@@ -1,0 +1,57 @@
+/*
+ * output.h: what a run writes: the CSV of the selected signals (to a
+ * temporary name, renamed only when the run completes), the per-subsystem
+ * metrics and the `expect` bound checks computed from the output samples, and
+ * the summary JSON.
+ */
+#ifndef CFII_OUTPUT_H
+#define CFII_OUTPUT_H
+
+#include <stdio.h>
+
+#include "cfii/closedloop.h"
+#include "cfii/error.h"
+#include "cfii/integrator.h"
+#include "cfii/scenario.h"
+
+typedef struct out_run out_run;
+
+/* Resolves output.columns (names or shell patterns such as "s1.*") into
+ * column indices; "t" always comes first. For `cfii check` too. */
+cfii_status out_select(const cl_model *m, const scn_scenario *s, size_t **idx, size_t *n,
+                       cfii_msg *msg);
+
+/* Starts a run's output. csv_path NULL writes no CSV; "-" writes to stdout.
+ * A file is written as csv_path + ".partial" until out_close commits it. */
+cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, out_run **out,
+                     cfii_msg *msg);
+
+/* One output sample (the integrator's callback; ud is the out_run). */
+cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg);
+
+/* How a run ended: commit renames the CSV to its final name; keep leaves the
+ * partial file (solver failure); discard removes it. */
+typedef enum out_end { OUT_COMMIT, OUT_KEEP_PARTIAL, OUT_DISCARD } out_end;
+cfii_status out_close(out_run *r, out_end how, cfii_msg *msg);
+
+/* The name the CSV has now (final or partial), or NULL. */
+const char *out_csv_name(const out_run *r);
+
+/* Checks every expect bound; prints each failure to err (if not NULL) and
+ * returns CFII_EBOUND if any failed. */
+cfii_status out_check_expect(const out_run *r, FILE *err);
+
+typedef struct out_meta {
+    const char *status;
+    double wall_time;
+    const integ_stats *stats;
+    const char *version;
+    const char *message; /* failure message, or NULL */
+} out_meta;
+
+/* Writes the summary JSON (atomically: temporary name, then rename). */
+cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta, cfii_msg *msg);
+
+void out_free(out_run *r);
+
+#endif

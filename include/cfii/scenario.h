@@ -1,0 +1,156 @@
+/*
+ * scenario.h: one experiment, loaded from a YAML scenario file.
+ *
+ * scn_load reads the file with libyaml, applies `--set PATH=VALUE` overrides,
+ * checks every key, type, dimension and range, and fills these plain structs.
+ * Expressions stay as source text with their location; the closed-loop
+ * module compiles them. Locations are reported as file:line:column, or as the
+ * --set argument a value came from.
+ */
+#ifndef CFII_SCENARIO_H
+#define CFII_SCENARIO_H
+
+#include <stddef.h>
+
+#include "cfii/error.h"
+
+typedef struct scn_loc {
+    int line, col; /* 1-based; 0 when the value came from --set */
+    int set;       /* 1 + index of the --set override, or 0 */
+} scn_loc;
+
+typedef struct scn_expr {
+    char *src; /* NULL when absent */
+    scn_loc loc;
+} scn_expr;
+
+typedef struct scn_param {
+    char *name;
+    double value;
+    scn_loc loc;
+} scn_param;
+
+typedef struct scn_state {
+    char *name;
+    double init;
+    scn_expr rate;
+    scn_loc loc;
+} scn_state;
+
+typedef struct scn_input {
+    char *name;
+    double limit; /* uM > 0 */
+    scn_loc loc;
+} scn_input;
+
+typedef enum scn_dist_kind { SCN_DIST_LINEAR, SCN_DIST_GENERAL } scn_dist_kind;
+
+/* An exosystem generating one scalar disturbance d(t). */
+typedef struct scn_dist {
+    char *name;
+    scn_loc loc;
+    scn_dist_kind kind;
+    int r;         /* exosystem order */
+    double *init;  /* r */
+    double *W;     /* linear: r x r, row-major */
+    double *C;     /* linear: r (d = C eta) */
+    scn_expr *varpi; /* linear: r modelling-error components */
+    char **snames;   /* general: r state names */
+    scn_expr *rates; /* general: r */
+    scn_expr output; /* general */
+} scn_dist;
+
+/* One backstepping channel x_{j,i} of a subsystem. */
+typedef struct scn_channel {
+    scn_loc loc;
+    scn_expr state; /* the measured x_{j,i} */
+    int q;          /* regressor length (0: none) */
+    scn_expr *phi;  /* q */
+    double *thhat0; /* q */
+    scn_expr f;     /* known term; src NULL means 0 */
+    int r;          /* observer model order (0: no disturbance model) */
+    double *W, *C, *Gamma, *etahf0; /* r*r, r, r, r */
+    double k, gamma, sigma;
+} scn_channel;
+
+typedef struct scn_subsystem {
+    char *name;
+    scn_loc loc;
+    int input; /* index into inputs */
+    scn_expr yr, yr_dot;
+    int n;
+    scn_channel *ch; /* n */
+    double *c;       /* c_1..c_{n+1} */
+    double k_last;   /* k_{n+1} */
+    double eps, h, psi, Psi, vartheta, gamma_N, chihat0;
+} scn_subsystem;
+
+typedef enum scn_adaptation { SCN_ADAPT_II, SCN_ADAPT_LYAPUNOV } scn_adaptation;
+typedef enum scn_last_step { SCN_LAST_BOUNDING, SCN_LAST_NUSSBAUM } scn_last_step;
+typedef enum scn_jacobian { SCN_JAC_HYBRID, SCN_JAC_DQ } scn_jacobian;
+typedef enum scn_newton { SCN_NEWTON_PROJECTED, SCN_NEWTON_STOCK } scn_newton;
+
+typedef struct scn_solver {
+    double rtol, atol;
+    double atol_v;       /* absolute tolerance of the actuator states v_j */
+    long max_steps;      /* per output interval */
+    double initial_step; /* 0: CVODE's own estimate */
+    double max_step;     /* 0: unlimited */
+    int max_order;
+    double nonlin_conv_coef;
+    int max_nonlin_iters;
+    scn_jacobian jacobian;
+    scn_newton newton;
+} scn_solver;
+
+typedef struct scn_expect {
+    char *signal;
+    double after, before, max_abs;
+    int skip; /* window outside the run: not checked */
+    scn_loc loc;
+} scn_expect;
+
+typedef struct scn_scenario {
+    char *path;
+    char sha256[65];
+    char *name;
+    char **sets; /* the --set arguments, for locations */
+    size_t nsets;
+
+    size_t nparam, nstate, ninput, ndist, nsub, nexpect, ncolumns;
+    scn_param *params;
+    scn_state *states;
+    scn_input *inputs;
+    scn_dist *dists;
+
+    scn_adaptation adaptation;
+    scn_last_step last_step;
+    double tau, tau_alpha;
+    scn_subsystem *subs;
+
+    double t0, tend, dt;
+    scn_solver solver;
+    char **columns; /* patterns of the columns to write; NULL: all */
+    int precision;
+    double settle; /* metrics "after settle" start here */
+    scn_expect *expects;
+
+    cfii_warnings warnings;
+} scn_scenario;
+
+/* Loads and validates a scenario. sets holds "PATH=VALUE" overrides. */
+cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scenario **out,
+                     cfii_msg *msg);
+
+void scn_free(scn_scenario *s);
+
+/* Writes "file:line:col" or "--set PATH=VALUE" for loc into buf. */
+void scn_where(const scn_scenario *s, scn_loc loc, char *buf, size_t size);
+
+/* Splits "a.b.0.c=value" into its path components and value; for tests and
+ * the CLI's early usage check. Returns CFII_EUSAGE with a message if malformed. */
+cfii_status scn_parse_set(const char *arg, char ***parts, size_t *nparts, char **value,
+                          cfii_msg *msg);
+void scn_free_parts(char **parts, size_t n);
+
+#endif

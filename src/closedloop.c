@@ -1,0 +1,669 @@
+/*
+ * closedloop.c: assembly of plant, exosystems and controller into one ODE.
+ *
+ * State vector: plant states (scenario order), exosystem states (each
+ * disturbance in order), then one block per subsystem laid out by the
+ * controller module (controller.md section 2). The right-hand side follows
+ * controller.md section 1 for the plant (u = sat(v), (3); d = C eta, (2)) and
+ * section 3 through ctl_rhs for each subsystem; section 5 gives the initial
+ * state. The Jacobian uses difference quotients for the smooth part and the
+ * exact derivative of the last-step law (39) (or the Nussbaum law, section 4)
+ * by the chain rule through z_{n+1}, wbar and chihat, which are smooth.
+ */
+#include "cfii/closedloop.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cfii/controller.h"
+#include "cfii/expr.h"
+
+#define CTL_VISIBLE (EXPR_TIME | EXPR_PARAM | EXPR_STATE | EXPR_INPUT)
+
+typedef struct cl_dist {
+    const scn_dist *sc;
+    size_t off; /* first exosystem state in y */
+    expr **varpi; /* linear: r (entries may be NULL) */
+    expr **rates; /* general: r */
+    expr *output; /* general */
+} cl_dist;
+
+typedef struct cl_subsys {
+    const scn_subsystem *sc;
+    size_t off;
+    ctl_sub ctl;
+    ctl_work work;
+    expr *yr, *yrd, **meas, **phi, **f;
+    double *x, *phiv, *fv;      /* ctl_in arrays */
+    double yrv, yrdv, e;        /* for the columns */
+    double *thhat0, *etahf0;
+} cl_subsys;
+
+typedef struct col {
+    char *name;
+    const double *ptr; /* value, or NULL to read y[yidx] */
+    size_t yidx;
+} col;
+
+struct cl_model {
+    const scn_scenario *s;
+    size_t ny, nx, nd; /* total, plant states, exosystem states */
+    expr_symtab *st;
+    double t;
+    double *xv, *uv, *dv, *dsv;
+    expr **rate;
+    cl_dist *dists;
+    cl_subsys *subs;
+    int *input_sub; /* per input: driving subsystem or -1 */
+    col *cols;
+    size_t ncol;
+    double *scratch; /* ny: derivative buffer for cl_signals */
+    /* per subsystem, at the Jacobian's base point: z_{n+1}, wbar and the partials of w */
+    double *jz, *jwb, *jdz, *jdwb, *jdch;
+    int bad, bad_deriv;
+    size_t bad_idx;
+    double bad_t;
+};
+
+/* ------------------------------------------------------------ evaluation */
+
+/* Sets t, the plant states, exosystem states, saturated inputs and disturbance
+ * outputs from y. */
+static void eval_env(cl_model *m, double t, const double *y)
+{
+    const scn_scenario *s = m->s;
+    m->t = t;
+    memcpy(m->xv, y, sizeof(double) * m->nx);
+    memcpy(m->dsv, y + m->nx, sizeof(double) * m->nd);
+    for (size_t j = 0; j < s->ninput; j++) {
+        int k = m->input_sub[j];
+        double uM = s->inputs[j].limit, v = k < 0 ? 0 : y[m->subs[k].off + m->subs[k].ctl.L.v];
+        m->uv[j] = v > uM ? uM : v < -uM ? -uM : v;
+    }
+    for (size_t i = 0; i < s->ndist; i++) {
+        const cl_dist *d = &m->dists[i];
+        if (d->sc->kind == SCN_DIST_LINEAR) {
+            double acc = 0;
+            for (int a = 0; a < d->sc->r; a++)
+                acc += d->sc->C[a] * y[d->off + a];
+            m->dv[i] = acc;
+        } else {
+            m->dv[i] = expr_eval(d->output);
+        }
+    }
+}
+
+/* Evaluates a subsystem's reference, measurements, regressors and known terms. */
+static void eval_sub_inputs(cl_subsys *b, ctl_in *in)
+{
+    b->yrv = expr_eval(b->yr);
+    b->yrdv = expr_eval(b->yrd);
+    for (int i = 0; i < b->ctl.n; i++) {
+        b->x[i] = expr_eval(b->meas[i]);
+        b->fv[i] = b->f[i] ? expr_eval(b->f[i]) : 0;
+    }
+    for (int k = 0; k < b->ctl.nq; k++)
+        b->phiv[k] = expr_eval(b->phi[k]);
+    b->e = b->x[0] - b->yrv;
+    *in = (ctl_in){b->yrv, b->yrdv, b->x, b->phiv, b->fv};
+}
+
+static int check_finite(cl_model *m, double t, const double *v, int deriv)
+{
+    for (size_t i = 0; i < m->ny; i++)
+        if (!isfinite(v[i])) {
+            m->bad = 1;
+            m->bad_idx = i;
+            m->bad_deriv = deriv;
+            m->bad_t = t;
+            return 1;
+        }
+    return 0;
+}
+
+int cl_rhs(cl_model *m, double t, const double *y, double *ydot)
+{
+    const scn_scenario *s = m->s;
+    if (check_finite(m, t, y, 0)) return 1;
+    eval_env(m, t, y);
+    for (size_t i = 0; i < m->nx; i++)
+        ydot[i] = expr_eval(m->rate[i]);
+    for (size_t i = 0; i < s->ndist; i++) {
+        const cl_dist *d = &m->dists[i];
+        const int r = d->sc->r;
+        double *dd = ydot + d->off;
+        const double *eta = y + d->off;
+        if (d->sc->kind == SCN_DIST_LINEAR) {
+            for (int a = 0; a < r; a++) {
+                double acc = d->varpi && d->varpi[a] ? expr_eval(d->varpi[a]) : 0;
+                for (int b = 0; b < r; b++)
+                    acc += d->sc->W[a * r + b] * eta[b];
+                dd[a] = acc;
+            }
+        } else {
+            for (int a = 0; a < r; a++)
+                dd[a] = expr_eval(d->rates[a]);
+        }
+    }
+    for (size_t j = 0; j < s->nsub; j++) {
+        cl_subsys *b = &m->subs[j];
+        ctl_in in;
+        eval_sub_inputs(b, &in);
+        ctl_rhs(&b->ctl, &b->work, &in, y + b->off, ydot + b->off);
+    }
+    return check_finite(m, t, ydot, 1);
+}
+
+int cl_bad(const cl_model *m, char *buf, size_t size)
+{
+    if (!m->bad) return 0;
+    char name[256];
+    cl_state_name(m, m->bad_idx, name, sizeof name);
+    snprintf(buf, size, "%s of %s is not finite at t = %.9g", m->bad_deriv ? "the derivative" : "the value",
+             name, m->bad_t);
+    return 1;
+}
+
+int cl_jac(cl_model *m, double t, const double *y, const double *fy, const double *ewt, double h,
+           double *J, double *tmp)
+{
+    const size_t ny = m->ny, nsub = m->s->nsub;
+    double *yt = tmp, *ft = tmp + ny;
+    /* Base point: z_{n+1}, wbar and the exact partials of w. */
+    if (cl_rhs(m, t, y, ft)) return 1;
+    for (size_t j = 0; j < nsub; j++) {
+        const cl_subsys *b = &m->subs[j];
+        m->jz[j] = b->work.z[b->ctl.n];
+        m->jwb[j] = b->work.wbar;
+        ctl_dw(&b->ctl, &b->work, y[b->off + b->ctl.L.chihat], &m->jdz[j], &m->jdwb[j],
+               &m->jdch[j]);
+    }
+    /* CVODE's increments (as in its dense difference-quotient Jacobian). */
+    double fnorm = 0;
+    for (size_t i = 0; i < ny; i++)
+        fnorm += (fy[i] * ewt[i]) * (fy[i] * ewt[i]);
+    fnorm = sqrt(fnorm / (double)ny);
+    const double uround = 2.220446049250313e-16, srur = sqrt(uround);
+    const double min_inc = fnorm != 0 ? 1000.0 * fabs(h) * uround * (double)ny * fnorm : 1.0;
+    memcpy(yt, y, sizeof(double) * ny);
+    for (size_t k = 0; k < ny; k++) {
+        yt[k] = y[k] + fmax(srur * fabs(y[k]), min_inc / ewt[k]);
+        const double inc = yt[k] - y[k];
+        int rc = cl_rhs(m, t, yt, ft);
+        yt[k] = y[k];
+        if (rc) return 1;
+        double *c = J + k * ny;
+        for (size_t i = 0; i < ny; i++)
+            c[i] = (ft[i] - fy[i]) / inc;
+        /* Actuator rows: v' = -h v + w(z_{n+1}, wbar, chihat), chain rule. */
+        for (size_t j = 0; j < nsub; j++) {
+            const cl_subsys *b = &m->subs[j];
+            const size_t iv = b->off + b->ctl.L.v, ic = b->off + b->ctl.L.chihat;
+            const double dzk = (b->work.z[b->ctl.n] - m->jz[j]) / inc;
+            const double dwk = (b->work.wbar - m->jwb[j]) / inc;
+            c[iv] = (k == iv ? -b->ctl.h : 0) + m->jdz[j] * dzk + m->jdwb[j] * dwk +
+                    (k == ic ? m->jdch[j] : 0);
+        }
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------- naming */
+
+void cl_state_name(const cl_model *m, size_t i, char *buf, size_t size)
+{
+    const scn_scenario *s = m->s;
+    if (i < m->nx) {
+        snprintf(buf, size, "%s", s->states[i].name);
+        return;
+    }
+    for (size_t k = 0; k < s->ndist; k++) {
+        const cl_dist *d = &m->dists[k];
+        if (i >= d->off && i < d->off + (size_t)d->sc->r) {
+            if (d->sc->kind == SCN_DIST_GENERAL)
+                snprintf(buf, size, "%s", d->sc->snames[i - d->off]);
+            else
+                snprintf(buf, size, "%s.eta%zu", d->sc->name, i - d->off + 1);
+            return;
+        }
+    }
+    for (size_t j = 0; j < s->nsub; j++) {
+        const cl_subsys *b = &m->subs[j];
+        const ctl_layout *L = &b->ctl.L;
+        if (i < b->off || i >= b->off + (size_t)L->size) continue;
+        int o = (int)(i - b->off);
+        const char *nm = b->sc->name;
+        if (o == L->v) {
+            snprintf(buf, size, "%s.v", nm);
+        } else if (o == L->chihat) {
+            snprintf(buf, size, "%s.%s", nm,
+                     b->ctl.last_step == CTL_NUSSBAUM ? "nussbaum_X" : "chihat");
+        } else if (o < L->zf) {
+            snprintf(buf, size, "%s.xi%d", nm, o - L->xi + 1);
+        } else if (o < L->af) {
+            snprintf(buf, size, "%s.zf%d", nm, o - L->zf + 1);
+        } else if (o < L->phif) {
+            snprintf(buf, size, "%s.af%d", nm, o - L->af + 1);
+        } else {
+            /* phif, thhat or etahf of channel ch, component k */
+            int base = o < L->thhat ? L->phif : o < L->etahf ? L->thhat : L->etahf;
+            const int *offs = base == L->etahf ? b->ctl.roff : b->ctl.qoff;
+            int rel = o - base, ch = 0;
+            while (ch + 1 < b->ctl.n && offs[ch + 1] <= rel)
+                ch++;
+            snprintf(buf, size, "%s.%s%d_%d", nm,
+                     base == L->phif ? "phif" : base == L->thhat ? "thhat" : "etahf", ch + 1,
+                     rel - offs[ch] + 1);
+        }
+        return;
+    }
+    snprintf(buf, size, "state %zu", i);
+}
+
+size_t cl_size(const cl_model *m)
+{
+    return m->ny;
+}
+
+size_t cl_nsub(const cl_model *m)
+{
+    return m->s->nsub;
+}
+
+size_t cl_v_index(const cl_model *m, size_t j)
+{
+    return m->subs[j].off + (size_t)m->subs[j].ctl.L.v;
+}
+
+double cl_vrate(const cl_model *m, size_t j, double v, const double *y)
+{
+    const cl_subsys *b = &m->subs[j];
+    return ctl_vrate(&b->ctl, &b->work, v, y[b->off + b->ctl.L.chihat]);
+}
+
+size_t cl_ncolumns(const cl_model *m)
+{
+    return m->ncol;
+}
+
+const char *cl_column_name(const cl_model *m, size_t c)
+{
+    return m->cols[c].name;
+}
+
+long cl_column_index(const cl_model *m, const char *name)
+{
+    for (size_t c = 0; c < m->ncol; c++)
+        if (!strcmp(m->cols[c].name, name)) return (long)c;
+    return -1;
+}
+
+int cl_signals(cl_model *m, double t, const double *y, double *row)
+{
+    if (cl_rhs(m, t, y, m->scratch)) return 1;
+    for (size_t c = 0; c < m->ncol; c++)
+        row[c] = m->cols[c].ptr ? *m->cols[c].ptr : y[m->cols[c].yidx];
+    return 0;
+}
+
+void cl_subsystem(const cl_model *m, size_t j, cl_subinfo *info)
+{
+    char name[300];
+    const cl_subsys *b = &m->subs[j];
+    info->name = b->sc->name;
+    info->uM = m->s->inputs[b->sc->input].limit;
+    snprintf(name, sizeof name, "%s.e", b->sc->name);
+    info->col_e = (size_t)cl_column_index(m, name);
+    snprintf(name, sizeof name, "%s.v", b->sc->name);
+    info->col_v = (size_t)cl_column_index(m, name);
+    snprintf(name, sizeof name, "%s.u", b->sc->name);
+    info->col_u = (size_t)cl_column_index(m, name);
+}
+
+/* -------------------------------------------------------------- building */
+
+static cfii_status compile(cl_model *m, const scn_expr *e, unsigned allowed, expr **out,
+                           cfii_msg *msg)
+{
+    cfii_status rc = expr_compile(e->src, m->st, allowed, out, msg);
+    if (rc == CFII_ESCENARIO) {
+        char where[1200];
+        scn_where(m->s, e->loc, where, sizeof where);
+        cfii_msg_prefix(msg, "%s: ", where);
+    }
+    return rc;
+}
+
+static cfii_status bind(cl_model *m, const char *name, double *ptr, unsigned cls, scn_loc loc,
+                        cfii_msg *msg)
+{
+    cfii_status rc = expr_symtab_add(m->st, name, ptr, cls, msg);
+    if (rc == CFII_ESCENARIO) {
+        char where[1200];
+        scn_where(m->s, loc, where, sizeof where);
+        cfii_msg_prefix(msg, "%s: ", where);
+    }
+    return rc;
+}
+
+static cfii_status add_col(cl_model *m, size_t *cap, const double *ptr, size_t yidx,
+                           const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+
+static cfii_status add_col(cl_model *m, size_t *cap, const double *ptr, size_t yidx,
+                           const char *fmt, ...)
+{
+    if (m->ncol == *cap) {
+        size_t nc = *cap ? 2 * *cap : 64;
+        col *p = realloc(m->cols, nc * sizeof *p);
+        if (!p) return CFII_ENOMEM;
+        m->cols = p;
+        *cap = nc;
+    }
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    char *name = cfii_strdup(buf);
+    if (!name) return CFII_ENOMEM;
+    m->cols[m->ncol++] = (col){name, ptr, yidx};
+    return CFII_OK;
+}
+
+static cfii_status build_sub(cl_model *m, size_t j, cfii_msg *msg)
+{
+    const scn_scenario *s = m->s;
+    const scn_subsystem *sc = &s->subs[j];
+    cl_subsys *b = &m->subs[j];
+    cfii_status rc = CFII_ENOMEM;
+    b->sc = sc;
+    int n = sc->n;
+    ctl_channel *ch = calloc((size_t)n, sizeof *ch);
+    double *c = malloc(sizeof(double) * (size_t)(n + 1));
+    if (!ch || !c) {
+        free(ch);
+        free(c);
+        return CFII_ENOMEM;
+    }
+    memcpy(c, sc->c, sizeof(double) * (size_t)(n + 1));
+    for (int i = 0; i < n; i++) {
+        const scn_channel *sch = &sc->ch[i];
+        ctl_channel *cc = &ch[i];
+        *cc = (ctl_channel){.q = sch->q, .r = sch->r, .k = sch->k, .gamma = sch->gamma,
+                            .sigma = sch->sigma};
+        if (sch->r) {
+            size_t r = (size_t)sch->r;
+            cc->W = malloc(sizeof(double) * r * r);
+            cc->C = malloc(sizeof(double) * r);
+            cc->Gamma = malloc(sizeof(double) * r);
+            if (cc->W) memcpy(cc->W, sch->W, sizeof(double) * r * r);
+            if (cc->C) memcpy(cc->C, sch->C, sizeof(double) * r);
+            if (cc->Gamma) memcpy(cc->Gamma, sch->Gamma, sizeof(double) * r);
+        }
+    }
+    /* ctl_sub_init owns ch and c from here on, even on failure. */
+    if ((rc = ctl_sub_init(&b->ctl, n, ch, c, sc->eps))) return rc;
+    for (int i = 0; i < n; i++)
+        if (ch[i].r && (!ch[i].W || !ch[i].C || !ch[i].Gamma)) return CFII_ENOMEM;
+    ctl_sub *cs = &b->ctl;
+    cs->k_last = sc->k_last;
+    cs->h = sc->h;
+    cs->psi = sc->psi;
+    cs->Psi = sc->Psi;
+    cs->vartheta = sc->vartheta;
+    cs->gamma_N = sc->gamma_N;
+    cs->uM = s->inputs[sc->input].limit;
+    cs->tau = s->tau;
+    cs->tau_a = s->tau_alpha;
+    cs->adaptation = s->adaptation == SCN_ADAPT_II ? CTL_II : CTL_LYAPUNOV;
+    cs->last_step = s->last_step == SCN_LAST_BOUNDING ? CTL_BOUNDING : CTL_NUSSBAUM;
+    if ((rc = ctl_work_new(cs, &b->work))) return rc;
+    rc = CFII_ENOMEM;
+    size_t nq = (size_t)cs->nq, nr = (size_t)cs->nr;
+    b->meas = calloc((size_t)n, sizeof *b->meas);
+    b->f = calloc((size_t)n, sizeof *b->f);
+    b->phi = calloc(nq + 1, sizeof *b->phi);
+    b->x = calloc((size_t)n, sizeof *b->x);
+    b->fv = calloc((size_t)n, sizeof *b->fv);
+    b->phiv = calloc(nq + 1, sizeof *b->phiv);
+    b->thhat0 = calloc(nq + 1, sizeof *b->thhat0);
+    b->etahf0 = calloc(nr + 1, sizeof *b->etahf0);
+    if (!b->meas || !b->f || !b->phi || !b->x || !b->fv || !b->phiv || !b->thhat0 || !b->etahf0)
+        return rc;
+    if ((rc = compile(m, &sc->yr, CTL_VISIBLE, &b->yr, msg))) return rc;
+    if ((rc = compile(m, &sc->yr_dot, CTL_VISIBLE, &b->yrd, msg))) return rc;
+    for (int i = 0; i < n; i++) {
+        const scn_channel *sch = &sc->ch[i];
+        if ((rc = compile(m, &sch->state, CTL_VISIBLE, &b->meas[i], msg))) return rc;
+        if (sch->f.src && (rc = compile(m, &sch->f, CTL_VISIBLE, &b->f[i], msg))) return rc;
+        for (int k = 0; k < sch->q; k++) {
+            if ((rc = compile(m, &sch->phi[k], CTL_VISIBLE, &b->phi[cs->qoff[i] + k], msg)))
+                return rc;
+            b->thhat0[cs->qoff[i] + k] = sch->thhat0[k];
+        }
+        for (int a = 0; a < sch->r; a++)
+            b->etahf0[cs->roff[i] + a] = sch->etahf0[a];
+    }
+    return CFII_OK;
+}
+
+static cfii_status build_columns(cl_model *m)
+{
+    const scn_scenario *s = m->s;
+    size_t cap = 0;
+    cfii_status rc;
+    if ((rc = add_col(m, &cap, &m->t, 0, "t"))) return rc;
+    for (size_t i = 0; i < m->nx; i++)
+        if ((rc = add_col(m, &cap, &m->xv[i], 0, "%s", s->states[i].name))) return rc;
+    for (size_t i = 0; i < s->ndist; i++)
+        if ((rc = add_col(m, &cap, &m->dv[i], 0, "%s", s->dists[i].name))) return rc;
+    for (size_t j = 0; j < s->nsub; j++) {
+        cl_subsys *b = &m->subs[j];
+        const char *nm = b->sc->name;
+        const ctl_layout *L = &b->ctl.L;
+        if ((rc = add_col(m, &cap, &b->yrv, 0, "%s.yr", nm))) return rc;
+        if ((rc = add_col(m, &cap, &b->x[0], 0, "%s.y", nm))) return rc;
+        if ((rc = add_col(m, &cap, &b->e, 0, "%s.e", nm))) return rc;
+        if ((rc = add_col(m, &cap, NULL, b->off + (size_t)L->v, "%s.v", nm))) return rc;
+        if ((rc = add_col(m, &cap, &m->uv[b->sc->input], 0, "%s.u", nm))) return rc;
+        if ((rc = add_col(m, &cap, &b->work.w, 0, "%s.w", nm))) return rc;
+        if ((rc = add_col(m, &cap, NULL, b->off + (size_t)L->chihat, "%s.%s", nm,
+                          b->ctl.last_step == CTL_NUSSBAUM ? "nussbaum_X" : "chihat")))
+            return rc;
+        for (int i = 0; i < b->ctl.n; i++)
+            for (int k = 0; k < b->ctl.ch[i].q; k++)
+                if ((rc = add_col(m, &cap, &b->work.est[b->ctl.qoff[i] + k], 0, "%s.est%d_%d", nm,
+                                  i + 1, k + 1)))
+                    return rc;
+        for (int i = 0; i < b->ctl.n; i++)
+            if (b->ctl.ch[i].r &&
+                (rc = add_col(m, &cap, &b->work.dhat[i], 0, "%s.dhat%d", nm, i + 1)))
+                return rc;
+    }
+    return CFII_OK;
+}
+
+cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg)
+{
+    cfii_status rc = CFII_ENOMEM;
+    cl_model *m = calloc(1, sizeof *m);
+    if (!m) goto out;
+    m->s = s;
+    m->nx = s->nstate;
+    for (size_t i = 0; i < s->ndist; i++)
+        m->nd += (size_t)s->dists[i].r;
+    m->xv = calloc(m->nx + 1, sizeof *m->xv);
+    m->uv = calloc(s->ninput + 1, sizeof *m->uv);
+    m->dv = calloc(s->ndist + 1, sizeof *m->dv);
+    m->dsv = calloc(m->nd + 1, sizeof *m->dsv);
+    m->rate = calloc(m->nx + 1, sizeof *m->rate);
+    m->dists = calloc(s->ndist + 1, sizeof *m->dists);
+    m->subs = calloc(s->nsub, sizeof *m->subs);
+    m->input_sub = calloc(s->ninput + 1, sizeof *m->input_sub);
+    m->jz = calloc(5 * s->nsub, sizeof *m->jz);
+    if (!m->xv || !m->uv || !m->dv || !m->dsv || !m->rate || !m->dists || !m->subs ||
+        !m->input_sub || !m->jz)
+        goto out;
+    m->jwb = m->jz + s->nsub;
+    m->jdz = m->jwb + s->nsub;
+    m->jdwb = m->jdz + s->nsub;
+    m->jdch = m->jdwb + s->nsub;
+    if ((rc = expr_symtab_new(&m->st))) goto out;
+
+    /* Names. */
+    scn_loc none = {0, 0, 0};
+    if ((rc = bind(m, "t", &m->t, EXPR_TIME, none, msg))) goto out;
+    for (size_t i = 0; i < s->nparam; i++)
+        if ((rc = bind(m, s->params[i].name, (double *)&s->params[i].value, EXPR_PARAM,
+                       s->params[i].loc, msg)))
+            goto out;
+    for (size_t i = 0; i < m->nx; i++)
+        if ((rc = bind(m, s->states[i].name, &m->xv[i], EXPR_STATE, s->states[i].loc, msg)))
+            goto out;
+    for (size_t i = 0; i < s->ninput; i++)
+        if ((rc = bind(m, s->inputs[i].name, &m->uv[i], EXPR_INPUT, s->inputs[i].loc, msg)))
+            goto out;
+    size_t off = m->nx;
+    for (size_t i = 0; i < s->ndist; i++) {
+        const scn_dist *d = &s->dists[i];
+        m->dists[i].sc = d;
+        m->dists[i].off = off;
+        if ((rc = bind(m, d->name, &m->dv[i], EXPR_DIST, d->loc, msg))) goto out;
+        for (int a = 0; d->kind == SCN_DIST_GENERAL && a < d->r; a++)
+            if ((rc = bind(m, d->snames[a], &m->dsv[off - m->nx + (size_t)a], EXPR_DSTATE, d->loc,
+                           msg)))
+                goto out;
+        off += (size_t)d->r;
+    }
+
+    /* Expressions of the plant and exosystems. */
+    for (size_t i = 0; i < m->nx; i++)
+        if ((rc = compile(m, &s->states[i].rate, EXPR_ALL, &m->rate[i], msg))) goto out;
+    for (size_t i = 0; i < s->ndist; i++) {
+        const scn_dist *d = &s->dists[i];
+        cl_dist *cd = &m->dists[i];
+        rc = CFII_ENOMEM;
+        if (d->kind == SCN_DIST_LINEAR && d->varpi) {
+            if (!(cd->varpi = calloc((size_t)d->r, sizeof *cd->varpi))) goto out;
+            for (int a = 0; a < d->r; a++)
+                if ((rc = compile(m, &d->varpi[a], EXPR_ALL, &cd->varpi[a], msg))) goto out;
+        } else if (d->kind == SCN_DIST_GENERAL) {
+            if (!(cd->rates = calloc((size_t)d->r, sizeof *cd->rates))) goto out;
+            for (int a = 0; a < d->r; a++)
+                if ((rc = compile(m, &d->rates[a], EXPR_ALL, &cd->rates[a], msg))) goto out;
+            if ((rc = compile(m, &d->output, EXPR_ALL, &cd->output, msg))) goto out;
+        }
+    }
+
+    /* Subsystems. */
+    for (size_t i = 0; i < s->ninput; i++)
+        m->input_sub[i] = -1;
+    for (size_t j = 0; j < s->nsub; j++) {
+        m->subs[j].off = off;
+        m->input_sub[s->subs[j].input] = (int)j;
+        if ((rc = build_sub(m, j, msg))) goto out;
+        off += (size_t)m->subs[j].ctl.L.size;
+    }
+    m->ny = off;
+    rc = CFII_ENOMEM;
+    if (!(m->scratch = calloc(m->ny, sizeof *m->scratch))) goto out;
+    if ((rc = build_columns(m))) goto out;
+
+    /* Names used by expect and output.columns must exist. */
+    rc = CFII_ESCENARIO;
+    for (size_t i = 0; i < s->nexpect; i++)
+        if (cl_column_index(m, s->expects[i].signal) < 0) {
+            char where[1200];
+            scn_where(s, s->expects[i].loc, where, sizeof where);
+            cfii_msgf(msg, "%s: expect: unknown signal '%s' (signals are the CSV columns, e.g. %s.e)",
+                      where, s->expects[i].signal, s->subs[0].name);
+            goto out;
+        }
+    *out = m;
+    m = NULL;
+    rc = CFII_OK;
+out:
+    cl_free(m);
+    return rc;
+}
+
+cfii_status cl_initial(cl_model *m, double *y0, cfii_msg *msg)
+{
+    const scn_scenario *s = m->s;
+    memset(y0, 0, sizeof(double) * m->ny);
+    for (size_t i = 0; i < m->nx; i++)
+        y0[i] = s->states[i].init;
+    for (size_t i = 0; i < s->ndist; i++)
+        memcpy(y0 + m->dists[i].off, s->dists[i].init, sizeof(double) * (size_t)s->dists[i].r);
+    eval_env(m, s->t0, y0); /* v = 0 */
+    for (size_t j = 0; j < s->nsub; j++) {
+        cl_subsys *b = &m->subs[j];
+        ctl_in in;
+        eval_sub_inputs(b, &in);
+        ctl_initial(&b->ctl, &in, b->thhat0, b->etahf0, b->sc->chihat0, y0 + b->off);
+    }
+    if (check_finite(m, s->t0, y0, 0)) {
+        char buf[512];
+        cl_bad(m, buf, sizeof buf);
+        cfii_msgf(msg, "the initial state is not finite: %s", buf);
+        return CFII_ESCENARIO;
+    }
+    return CFII_OK;
+}
+
+void cl_free(cl_model *m)
+{
+    if (!m) return;
+    const scn_scenario *s = m->s;
+    for (size_t c = 0; c < m->ncol; c++)
+        free(m->cols[c].name);
+    free(m->cols);
+    free(m->scratch);
+    for (size_t j = 0; m->subs && j < s->nsub; j++) {
+        cl_subsys *b = &m->subs[j];
+        expr_free(b->yr);
+        expr_free(b->yrd);
+        for (int i = 0; b->meas && i < b->ctl.n; i++)
+            expr_free(b->meas[i]);
+        for (int i = 0; b->f && i < b->ctl.n; i++)
+            expr_free(b->f[i]);
+        for (int k = 0; b->phi && k < b->ctl.nq; k++)
+            expr_free(b->phi[k]);
+        free(b->meas);
+        free(b->f);
+        free(b->phi);
+        free(b->x);
+        free(b->fv);
+        free(b->phiv);
+        free(b->thhat0);
+        free(b->etahf0);
+        ctl_work_clear(&b->work);
+        ctl_sub_clear(&b->ctl);
+    }
+    free(m->subs);
+    for (size_t i = 0; m->dists && i < s->ndist; i++) {
+        cl_dist *d = &m->dists[i];
+        for (int a = 0; a < s->dists[i].r; a++) {
+            if (d->varpi) expr_free(d->varpi[a]);
+            if (d->rates) expr_free(d->rates[a]);
+        }
+        free(d->varpi);
+        free(d->rates);
+        expr_free(d->output);
+    }
+    free(m->dists);
+    for (size_t i = 0; m->rate && i < m->nx; i++)
+        expr_free(m->rate[i]);
+    free(m->rate);
+    free(m->input_sub);
+    free(m->jz);
+    free(m->xv);
+    free(m->uv);
+    free(m->dv);
+    free(m->dsv);
+    expr_symtab_free(m->st);
+    free(m);
+}

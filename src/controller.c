@@ -1,0 +1,248 @@
+/*
+ * controller.c: one subsystem of the closed loop, controller.md:
+ *   section 1: g and chi of the smooth saturation model (4);
+ *   section 2: the state layout (v, chihat, xi, zf, af, phif, thhat, etahf);
+ *   section 3: steps 1-6 of the right-hand side, in that order: errors (7),
+ *     command filters (6), the per-channel I&I law (14)/(30), observer
+ *     (15)/(31), filtered virtual control (13)/(29) and its rate (23)/(37),
+ *     the inverse filter and virtual controls (24)/(36), the auxiliary system
+ *     (8) and the bounding last step (39) with the actuator filter (5);
+ *   section 4: the Lyapunov adaptation and the Nussbaum last step;
+ *   section 5: initial conditions.
+ */
+#include "cfii/controller.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+double ctl_g(double uM, double v, double *chi)
+{
+    double th = tanh(v / uM);
+    if (chi) *chi = 1.0 - th * th;
+    return uM * th;
+}
+
+cfii_status ctl_sub_init(ctl_sub *s, int n, ctl_channel *ch, double *c, double eps)
+{
+    memset(s, 0, sizeof *s);
+    s->n = n;
+    s->ch = ch;
+    s->c = c;
+    s->qoff = calloc((size_t)n, sizeof *s->qoff);
+    s->roff = calloc((size_t)n, sizeof *s->roff);
+    s->epsp = calloc((size_t)n + 2, sizeof *s->epsp);
+    if (!s->qoff || !s->roff || !s->epsp) return CFII_ENOMEM;
+    s->epsp[0] = 1;
+    for (int i = 1; i <= n + 1; i++)
+        s->epsp[i] = s->epsp[i - 1] * eps;
+    for (int i = 0; i < n; i++) {
+        s->qoff[i] = s->nq;
+        s->roff[i] = s->nr;
+        s->nq += ch[i].q;
+        s->nr += ch[i].r;
+    }
+    ctl_layout *L = &s->L;
+    L->v = 0;
+    L->chihat = 1;
+    L->xi = 2;
+    L->zf = L->xi + n + 1;
+    L->af = L->zf + n + 1;
+    L->phif = L->af + n;
+    L->thhat = L->phif + s->nq;
+    L->etahf = L->thhat + s->nq;
+    L->size = L->etahf + s->nr;
+    return CFII_OK;
+}
+
+void ctl_sub_clear(ctl_sub *s)
+{
+    if (!s) return;
+    for (int i = 0; s->ch && i < s->n; i++) {
+        free(s->ch[i].W);
+        free(s->ch[i].C);
+        free(s->ch[i].Gamma);
+    }
+    free(s->ch);
+    free(s->c);
+    free(s->qoff);
+    free(s->roff);
+    free(s->epsp);
+    memset(s, 0, sizeof *s);
+}
+
+cfii_status ctl_work_new(const ctl_sub *s, ctl_work *w)
+{
+    int n = s->n, rmax = 1;
+    for (int i = 0; i < n; i++)
+        if (s->ch[i].r > rmax) rmax = s->ch[i].r;
+    memset(w, 0, sizeof *w);
+    /* One block for all arrays. */
+    size_t total = (size_t)(2 * (n + 1) + 3 * s->nq + 3 * n + rmax);
+    double *b = calloc(total ? total : 1, sizeof *b);
+    if (!b) return CFII_ENOMEM;
+    w->z = b;
+    w->zfd = w->z + n + 1;
+    w->phifd = w->zfd + n + 1;
+    w->est = w->phifd + s->nq;
+    w->estd = w->est + s->nq;
+    w->dhat = w->estd + s->nq;
+    w->alpha = w->dhat + n;
+    w->afd = w->alpha + n;
+    w->eta = w->afd + n;
+    return CFII_OK;
+}
+
+void ctl_work_clear(ctl_work *w)
+{
+    if (!w) return;
+    free(w->z);
+    memset(w, 0, sizeof *w);
+}
+
+void ctl_initial(const ctl_sub *s, const ctl_in *in, const double *thhat0, const double *etahf0,
+                 double chihat0, double *y)
+{
+    const ctl_layout *L = &s->L;
+    int n = s->n;
+    memset(y, 0, sizeof(double) * (size_t)L->size);
+    y[L->chihat] = chihat0;
+    /* zf(0) = z(0) with af = 0, xi = 0 and v = 0 (g(0) = 0). */
+    y[L->zf] = in->x[0] - in->yr;
+    for (int i = 1; i < n; i++)
+        y[L->zf + i] = in->x[i];
+    y[L->zf + n] = 0;
+    for (int k = 0; k < s->nq; k++) {
+        y[L->phif + k] = in->phi[k];
+        y[L->thhat + k] = thhat0 ? thhat0[k] : 0;
+    }
+    for (int k = 0; k < s->nr; k++)
+        y[L->etahf + k] = etahf0 ? etahf0[k] : 0;
+}
+
+/* w of the last step from z = z_{n+1}, wbar and the chihat slot. */
+static double last_w(const ctl_sub *s, double z, double wbar, double chihat)
+{
+    if (s->last_step == CTL_NUSSBAUM) return chihat * chihat * cos(chihat) * wbar;
+    double a = chihat * wbar, az = a * z;
+    return -a * az / sqrt(az * az + s->vartheta * s->vartheta);
+}
+
+void ctl_rhs(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y, double *ydot)
+{
+    const ctl_layout *L = &s->L;
+    const int n = s->n;
+    const double *xi = y + L->xi, *zf = y + L->zf, *af = y + L->af;
+    const double *phif = y + L->phif, *thhat = y + L->thhat, *etahf = y + L->etahf;
+    double *xid = ydot + L->xi, *zfd = w->zfd, *thd = ydot + L->thhat, *ethd = ydot + L->etahf;
+    const double v = y[L->v], chihat = y[L->chihat];
+
+    /* 1-2. saturation model and errors (7). */
+    w->g = ctl_g(s->uM, v, &w->chi);
+    w->z[0] = in->x[0] - in->yr - xi[0];
+    for (int i = 1; i < n; i++)
+        w->z[i] = in->x[i] - af[i - 1] - xi[i];
+    w->z_rest = -af[n - 1] - xi[n];
+    w->z[n] = w->g + w->z_rest;
+
+    /* 3. command filters (6). */
+    for (int i = 0; i <= n; i++)
+        zfd[i] = (w->z[i] - zf[i]) / s->tau;
+    for (int k = 0; k < s->nq; k++)
+        w->phifd[k] = (in->phi[k] - phif[k]) / s->tau;
+
+    /* 4. steps 1..n. */
+    for (int i = 0; i < n; i++) {
+        const ctl_channel *c = &s->ch[i];
+        const int qo = s->qoff[i], ro = s->roff[i];
+        const double zprev = i ? zf[i - 1] : 0, zdprev = i ? zfd[i - 1] : 0;
+        const double S = -zprev - c->k * zf[i] + zf[i + 1];
+        double estphi = 0, rate = 0; /* est . phif and (d/dt est) . phif + est . phif' */
+        for (int k = 0; k < c->q; k++) {
+            const double pf = phif[qo + k], pfd = w->phifd[qo + k];
+            double est, estd;
+            if (s->adaptation == CTL_II) {
+                const double beta = c->gamma * pf * zf[i];
+                est = thhat[qo + k] + beta;
+                thd[qo + k] = -c->gamma * pf * S - c->gamma * pfd * zf[i] - c->gamma * c->sigma * est;
+                estd = thd[qo + k] + c->gamma * (pfd * zf[i] + pf * zfd[i]);
+            } else {
+                est = thhat[qo + k];
+                thd[qo + k] = c->gamma * pf * zf[i] - c->gamma * c->sigma * est;
+                estd = thd[qo + k];
+            }
+            w->est[qo + k] = est;
+            w->estd[qo + k] = estd;
+            estphi += est * pf;
+            rate += estd * pf + est * pfd;
+        }
+        double dhat = 0, dhatd = 0;
+        if (c->r) {
+            const int r = c->r;
+            for (int a = 0; a < r; a++)
+                w->eta[a] = etahf[ro + a] + c->Gamma[a] * zf[i];
+            for (int a = 0; a < r; a++) {
+                double acc = 0;
+                for (int b = 0; b < r; b++)
+                    acc += c->W[a * r + b] * w->eta[b];
+                ethd[ro + a] = acc - c->Gamma[a] * S;
+                dhat += c->C[a] * w->eta[a];
+                dhatd += c->C[a] * (ethd[ro + a] + c->Gamma[a] * zfd[i]);
+            }
+        }
+        w->dhat[i] = dhat;
+        const double abf = -zprev - c->k * zf[i] - estphi - dhat;
+        const double abfd = -zdprev - c->k * zfd[i] - rate - dhatd;
+        const double abar = s->tau * abfd + abf;
+        const double prev_rate = i ? w->afd[i - 1] : in->yr_dot;
+        w->alpha[i] = abar - s->epsp[i + 1] * s->c[i] * xi[0] - in->f[i] + prev_rate;
+        w->afd[i] = (w->alpha[i] - af[i]) / s->tau_a;
+    }
+
+    /* 5. auxiliary system (8). */
+    for (int i = 0; i < n; i++)
+        xid[i] = -s->epsp[i + 1] * s->c[i] * xi[0] + xi[i + 1] + af[i] - w->alpha[i];
+    xid[n] = -s->epsp[n + 1] * s->c[n] * xi[0];
+
+    /* 6. last step (39) or Nussbaum, and the actuator filter (5). */
+    const double z = w->z[n];
+    w->wbar_rest = -w->afd[n - 1] + s->epsp[n + 1] * s->c[n] * xi[0];
+    w->wbar = s->k_last * z - w->chi * s->h * v + w->wbar_rest;
+    w->w = last_w(s, z, w->wbar, chihat);
+    if (s->last_step == CTL_NUSSBAUM)
+        ydot[L->chihat] = s->gamma_N * w->wbar * z;
+    else
+        ydot[L->chihat] = s->psi * w->wbar * z - s->psi * s->Psi * chihat;
+    ydot[L->v] = -s->h * v + w->w;
+
+    memcpy(ydot + L->zf, zfd, sizeof(double) * (size_t)(n + 1));
+    memcpy(ydot + L->af, w->afd, sizeof(double) * (size_t)n);
+    memcpy(ydot + L->phif, w->phifd, sizeof(double) * (size_t)s->nq);
+}
+
+void ctl_dw(const ctl_sub *s, const ctl_work *w, double chihat, double *dz, double *dwbar,
+            double *dchihat)
+{
+    const double z = w->z[s->n], wbar = w->wbar;
+    if (s->last_step == CTL_NUSSBAUM) {
+        const double X = chihat;
+        *dz = 0;
+        *dwbar = X * X * cos(X);
+        *dchihat = (2 * X * cos(X) - X * X * sin(X)) * wbar;
+        return;
+    }
+    const double a = chihat * wbar, th2 = s->vartheta * s->vartheta;
+    const double q = a * a * z * z, sq = sqrt(q + th2), s3 = sq * sq * sq;
+    const double da = -a * z * (q + 2 * th2) / s3;
+    *dz = -a * a * th2 / s3;
+    *dwbar = da * chihat;
+    *dchihat = da * wbar;
+}
+
+double ctl_vrate(const ctl_sub *s, const ctl_work *w, double v, double chihat)
+{
+    double chi, g = ctl_g(s->uM, v, &chi);
+    double z = g + w->z_rest;
+    double wbar = s->k_last * z - chi * s->h * v + w->wbar_rest;
+    return -s->h * v + last_w(s, z, wbar, chihat);
+}

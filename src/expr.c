@@ -1,0 +1,207 @@
+/*
+ * expr.c: expressions compiled with muparser (muParserDLL.h).
+ *
+ * Names are resolved through muparser's variable factory, which is called
+ * once per unknown name while the expression is parsed: the factory returns
+ * the bound address from the symbol table, or records the name as unknown
+ * (or as not visible in this context) and returns a dummy so that parsing
+ * can finish and the error can be reported with the name.
+ */
+#include "cfii/expr.h"
+
+#include <ctype.h>
+#include <muParserDLL.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct sym {
+    char *name;
+    double *ptr;
+    unsigned cls;
+} sym;
+
+struct expr_symtab {
+    sym *syms;
+    size_t n, cap;
+};
+
+struct expr {
+    muParserHandle_t h;
+    const expr_symtab *st;
+    unsigned allowed;
+    char *src;
+    char bad[128];   /* first unresolved name */
+    unsigned badcls; /* its class, 0 when unknown */
+    int nbad;
+    double dummy;
+};
+
+/* muparser's built-in functions and constants, plus cfii's own names. */
+static const char *const reserved[] = {
+    "sin",  "cos",   "tan",   "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh",
+    "acosh", "atanh", "log2", "log10", "log", "ln",  "exp",  "sqrt", "sign", "rint",
+    "abs",  "min",   "max",   "sum",  "avg",  "_pi",  "_e",   "pi",   "t",    NULL,
+};
+
+int expr_name_ok(const char *name)
+{
+    if (!name || !(isalpha((unsigned char)name[0]) || name[0] == '_')) return 0;
+    for (const char *p = name; *p; p++)
+        if (!(isalnum((unsigned char)*p) || *p == '_')) return 0;
+    if (strlen(name) >= 100) return 0;
+    for (int i = 0; reserved[i]; i++)
+        if (!strcmp(name, reserved[i])) return 0;
+    return 1;
+}
+
+const char *expr_class_str(unsigned cls)
+{
+    switch (cls) {
+    case EXPR_TIME: return "time";
+    case EXPR_PARAM: return "parameter";
+    case EXPR_STATE: return "plant state";
+    case EXPR_INPUT: return "plant input";
+    case EXPR_DIST: return "true disturbance";
+    case EXPR_DSTATE: return "exosystem state";
+    default: return "symbol";
+    }
+}
+
+cfii_status expr_symtab_new(expr_symtab **out)
+{
+    expr_symtab *st = calloc(1, sizeof *st);
+    if (!st) return CFII_ENOMEM;
+    *out = st;
+    return CFII_OK;
+}
+
+void expr_symtab_free(expr_symtab *st)
+{
+    if (!st) return;
+    for (size_t i = 0; i < st->n; i++)
+        free(st->syms[i].name);
+    free(st->syms);
+    free(st);
+}
+
+double *expr_symtab_lookup(const expr_symtab *st, const char *name, unsigned *cls)
+{
+    for (size_t i = 0; i < st->n; i++)
+        if (!strcmp(st->syms[i].name, name)) {
+            if (cls) *cls = st->syms[i].cls;
+            return st->syms[i].ptr;
+        }
+    return NULL;
+}
+
+cfii_status expr_symtab_add(expr_symtab *st, const char *name, double *ptr, unsigned cls,
+                            cfii_msg *msg)
+{
+    unsigned old;
+    /* t is reserved for users but bound by the closed loop itself. */
+    if (!(cls == EXPR_TIME && !strcmp(name, "t")) && !expr_name_ok(name)) {
+        cfii_msgf(msg,
+                  "'%s' cannot be used as a name (an identifier of letters, digits and _ "
+                  "that is not a built-in function or constant)",
+                  name);
+        return CFII_ESCENARIO;
+    }
+    if (expr_symtab_lookup(st, name, &old)) {
+        cfii_msgf(msg, "name '%s' is already used (as a %s)", name, expr_class_str(old));
+        return CFII_ESCENARIO;
+    }
+    if (st->n == st->cap) {
+        size_t cap = st->cap ? 2 * st->cap : 32;
+        sym *p = realloc(st->syms, cap * sizeof *p);
+        if (!p) return CFII_ENOMEM;
+        st->syms = p;
+        st->cap = cap;
+    }
+    char *s = cfii_strdup(name);
+    if (!s) return CFII_ENOMEM;
+    st->syms[st->n++] = (sym){s, ptr, cls};
+    return CFII_OK;
+}
+
+static muFloat_t *factory(const muChar_t *name, void *ud)
+{
+    expr *e = ud;
+    unsigned cls = 0;
+    double *p = expr_symtab_lookup(e->st, name, &cls);
+    if (p && (cls & e->allowed)) return p;
+    if (!e->nbad++) {
+        snprintf(e->bad, sizeof e->bad, "%s", name);
+        e->badcls = p ? cls : 0;
+    }
+    return &e->dummy;
+}
+
+cfii_status expr_compile(const char *src, const expr_symtab *st, unsigned allowed, expr **out,
+                         cfii_msg *msg)
+{
+    cfii_status rc = CFII_ENOMEM;
+    expr *e = calloc(1, sizeof *e);
+    if (!e) goto out;
+    e->st = st;
+    e->allowed = allowed;
+    e->src = cfii_strdup(src);
+    if (!e->src) goto out;
+    e->h = mupCreate(muBASETYPE_FLOAT);
+    if (!e->h) goto out;
+    mupDefineConst(e->h, "pi", 3.14159265358979323846);
+    mupSetVarFactory(e->h, factory, e);
+    mupSetExpr(e->h, src);
+    (void)mupEval(e->h); /* parses and builds the bytecode */
+    rc = CFII_ESCENARIO;
+    if (e->nbad) {
+        if (e->badcls)
+            cfii_msgf(msg, "in expression '%s': '%s' is a %s and cannot be used here", src, e->bad,
+                      expr_class_str(e->badcls));
+        else
+            cfii_msgf(msg, "in expression '%s': unknown name '%s'", src, e->bad);
+        goto out;
+    }
+    if (mupError(e->h)) {
+        const char *m = mupGetErrorMsg(e->h);
+        cfii_msgf(msg, "in expression '%s': %s", src, m && *m ? m : "syntax error");
+        goto out;
+    }
+    *out = e;
+    e = NULL;
+    rc = CFII_OK;
+out:
+    expr_free(e);
+    return rc;
+}
+
+double expr_eval(const expr *e)
+{
+    return mupEval(e->h);
+}
+
+int expr_nvars(const expr *e)
+{
+    return mupGetExprVarNum(e->h);
+}
+
+const char *expr_var_name(const expr *e, int i)
+{
+    const muChar_t *name = NULL;
+    muFloat_t *ptr = NULL;
+    mupGetExprVar(e->h, (unsigned)i, &name, &ptr);
+    return name;
+}
+
+const char *expr_source(const expr *e)
+{
+    return e->src;
+}
+
+void expr_free(expr *e)
+{
+    if (!e) return;
+    if (e->h) mupRelease(e->h);
+    free(e->src);
+    free(e);
+}

@@ -1,0 +1,499 @@
+/*
+ * integrator.c: CVODE (BDF, Newton, dense LU) on the closed loop.
+ *
+ * Two things make the stiff last step (controller.md section 3, step 6, law
+ * (39)) integrable with default settings (docs/solver.md explains them):
+ *  - the Jacobian comes from cl_jac: difference quotients where the loop is
+ *    smooth and the exact derivative of w in the actuator rows;
+ *  - the nonlinear solver is CVODE's own Newton iteration (the control flow of
+ *    SUNDIALS' sunnonlinsol_newton, CVODE's convergence test) with one extra
+ *    step: after each Newton update every actuator row of the BDF system is
+ *    solved exactly for v_j by a bracketed scalar root find, holding the other
+ *    components. Along v_j only g, chi, z_{n+1} and wbar change, so the scalar
+ *    residual is cheap (cl_vrate). The converged point is still the BDF
+ *    solution; only the path of the iteration changes, and a Newton iterate
+ *    can no longer overshoot across the thin sliding layer of (39).
+ * `solver.newton: stock` gives CVODE's own Newton solver instead.
+ */
+#include "cfii/integrator.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_config.h>
+#include <sundials/sundials_nonlinearsolver.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#if SUNDIALS_VERSION_MAJOR >= 7
+#define CFII_COMM_NULL SUN_COMM_NULL
+#else
+#define CFII_COMM_NULL NULL
+#endif
+
+typedef struct ud {
+    cl_model *m;
+    void *cvode;
+    N_Vector ewt;
+    double *jtmp; /* 2*ny scratch for the Jacobian */
+    long rhs_jac, projections;
+    char errbuf[1024]; /* CVODE's last error message */
+} ud;
+
+/* ------------------------------------------------------------ callbacks */
+
+static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *data)
+{
+    ud *u = data;
+    return cl_rhs(u->m, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+}
+
+static int jac_fn(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *data, N_Vector t1,
+                  N_Vector t2, N_Vector t3)
+{
+    (void)t1;
+    (void)t2;
+    (void)t3;
+    ud *u = data;
+    sunrealtype h = 0;
+    CVodeGetCurrentStep(u->cvode, &h);
+    CVodeGetErrWeights(u->cvode, u->ewt);
+    u->rhs_jac += (long)cl_size(u->m) + 1;
+    /* The dense matrix is column-major with leading dimension ny. */
+    return cl_jac(u->m, t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy),
+                  N_VGetArrayPointer(u->ewt), h, SUNDenseMatrix_Data(J), u->jtmp);
+}
+
+#if SUNDIALS_VERSION_MAJOR >= 7
+static void err_fn(int line, const char *func, const char *file, const char *msg, SUNErrCode code,
+                   void *data, SUNContext ctx)
+{
+    (void)line;
+    (void)file;
+    (void)code;
+    (void)ctx;
+    ud *u = data;
+    snprintf(u->errbuf, sizeof u->errbuf, "%s: %s", func, msg);
+}
+#else
+static void err_fn(int code, const char *module, const char *func, char *msg, void *data)
+{
+    (void)module;
+    ud *u = data;
+    if (code < 0) snprintf(u->errbuf, sizeof u->errbuf, "%s: %s", func, msg);
+}
+#endif
+
+/* ------------------------------------------- the projected Newton solver */
+
+typedef struct pn {
+    SUNNonlinSolSysFn sys;
+    SUNNonlinSolLSetupFn lsetup;
+    SUNNonlinSolLSolveFn lsolve;
+    SUNNonlinSolConvTestFn ctest;
+    void *ctest_data;
+    N_Vector delta;
+    int maxiters, curiter;
+    sunbooleantype jcur;
+    long niters, nconvfails;
+    ud *u;
+} pn;
+
+#define PN(nls) ((pn *)(nls)->content)
+
+static SUNNonlinearSolver_Type pn_gettype(SUNNonlinearSolver nls)
+{
+    (void)nls;
+    return SUNNONLINEARSOLVER_ROOTFIND;
+}
+
+static int pn_initialize(SUNNonlinearSolver nls)
+{
+    PN(nls)->niters = 0;
+    PN(nls)->nconvfails = 0;
+    PN(nls)->jcur = SUNFALSE;
+    return SUN_NLS_SUCCESS;
+}
+
+/* Residual of actuator row j of the BDF system as a function of its
+ * correction c: rl1*zn1_v + c - gamma * v'(ypred_v + c). */
+static double row_res(const cl_model *m, size_t j, double a, double gamma, double vp, double c,
+                      const double *y)
+{
+    return a + c - gamma * cl_vrate(m, j, vp + c, y);
+}
+
+/* Solves every actuator row exactly for its correction, the rest held; adds
+ * the change to delta. Returns 0, or >0 when the right-hand side failed. */
+static int project(pn *p, N_Vector ycor, void *cvode)
+{
+    sunrealtype tcur, gamma, rl1;
+    N_Vector ypred, yn, fn, zn1;
+    void *udp;
+    CVodeGetNonlinearSystemData(cvode, &tcur, &ypred, &yn, &fn, &gamma, &rl1, &zn1, &udp);
+    cl_model *m = p->u->m;
+    double *yc = N_VGetArrayPointer(ycor), *yp = N_VGetArrayPointer(ypred);
+    double *z1 = N_VGetArrayPointer(zn1), *dl = N_VGetArrayPointer(p->delta);
+    double *y = N_VGetArrayPointer(yn); /* CVODE's scratch for the current iterate */
+    size_t ny = cl_size(m);
+    for (size_t i = 0; i < ny; i++)
+        y[i] = yp[i] + yc[i];
+    if (cl_rhs(m, tcur, y, N_VGetArrayPointer(fn)) != 0) return 1;
+    for (size_t j = 0; j < cl_nsub(m); j++) {
+        size_t iv = cl_v_index(m, j);
+        const double a = rl1 * z1[iv], vp = yp[iv], c0 = yc[iv];
+        double lo = c0, hi = c0, flo = row_res(m, j, a, gamma, vp, lo, y), fhi = flo;
+        if (flo == 0) continue;
+        /* Bracket: step away from c0 in the downhill direction, doubling. */
+        double step = fmax(1e-8 * fmax(fabs(vp + c0), 1.0), fabs(flo) / (1.0 + gamma * 1e3));
+        int ok = 0;
+        for (int it = 0; it < 200; it++) {
+            if (flo > 0) {
+                hi = lo;
+                fhi = flo;
+                lo = hi - step;
+                flo = row_res(m, j, a, gamma, vp, lo, y);
+            } else {
+                lo = hi;
+                flo = fhi;
+                hi = lo + step;
+                fhi = row_res(m, j, a, gamma, vp, hi, y);
+            }
+            if (!isfinite(flo) || !isfinite(fhi)) break;
+            if ((flo <= 0 && fhi >= 0)) {
+                ok = 1;
+                break;
+            }
+            step *= 2;
+        }
+        if (!ok) continue; /* leave the Newton value */
+        /* Bisection with an Illinois secant step, to full precision. */
+        int side = 0;
+        double c = lo;
+        for (int it = 0; it < 200 && hi - lo > 4e-16 * fmax(fabs(vp + lo), fabs(vp + hi)) + 1e-300;
+             it++) {
+            c = (lo * fhi - hi * flo) / (fhi - flo);
+            if (!(c > lo && c < hi)) c = 0.5 * (lo + hi);
+            double fc = row_res(m, j, a, gamma, vp, c, y);
+            if (fc == 0) {
+                lo = hi = c;
+                break;
+            }
+            if (fc < 0) {
+                lo = c;
+                flo = fc;
+                if (side == -1) fhi *= 0.5;
+                side = -1;
+            } else {
+                hi = c;
+                fhi = fc;
+                if (side == 1) flo *= 0.5;
+                side = 1;
+            }
+        }
+        c = fabs(flo) < fabs(fhi) ? lo : hi;
+        dl[iv] += c - c0;
+        yc[iv] = c;
+        p->u->projections++;
+    }
+    return 0;
+}
+
+static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector w,
+                    sunrealtype tol, sunbooleantype call_lsetup, void *mem)
+{
+    (void)y0; /* the predictor; ycor holds the initial correction */
+    pn *p = PN(nls);
+    sunbooleantype jbad = SUNFALSE;
+    int rv;
+    p->niters = 0; /* CVODE adds the counts of each solve to its totals */
+    p->nconvfails = 0;
+    for (;;) {
+        rv = p->sys(ycor, p->delta, mem);
+        if (rv != SUN_NLS_SUCCESS) break;
+        if (call_lsetup) {
+            rv = p->lsetup(jbad, &p->jcur, mem);
+            if (rv != SUN_NLS_SUCCESS) break;
+        }
+        p->curiter = 0;
+        for (;;) {
+            p->niters++;
+            N_VScale(-1.0, p->delta, p->delta);
+            rv = p->lsolve(p->delta, mem);
+            if (rv != SUN_NLS_SUCCESS) break;
+            N_VLinearSum(1.0, ycor, 1.0, p->delta, ycor);
+            if (project(p, ycor, mem)) {
+                rv = SUN_NLS_CONV_RECVR;
+                break;
+            }
+            rv = p->ctest(nls, ycor, p->delta, tol, w, p->ctest_data);
+            if (rv == SUN_NLS_SUCCESS) {
+                p->jcur = SUNFALSE;
+                return SUN_NLS_SUCCESS;
+            }
+            if (rv != SUN_NLS_CONTINUE) break;
+            if (++p->curiter >= p->maxiters) {
+                rv = SUN_NLS_CONV_RECVR;
+                break;
+            }
+            rv = p->sys(ycor, p->delta, mem);
+            if (rv != SUN_NLS_SUCCESS) break;
+        }
+        if (rv > 0 && !p->jcur && p->lsetup) {
+            p->nconvfails++;
+            call_lsetup = SUNTRUE;
+            jbad = SUNTRUE;
+            N_VConst(0.0, ycor);
+            continue;
+        }
+        break;
+    }
+    p->nconvfails++;
+    return rv;
+}
+
+static int pn_free(SUNNonlinearSolver nls)
+{
+    if (!nls) return SUN_NLS_SUCCESS;
+    if (nls->content) {
+        if (PN(nls)->delta) N_VDestroy(PN(nls)->delta);
+        free(nls->content);
+        nls->content = NULL;
+    }
+    SUNNonlinSolFreeEmpty(nls);
+    return SUN_NLS_SUCCESS;
+}
+
+static int pn_setsys(SUNNonlinearSolver nls, SUNNonlinSolSysFn f)
+{
+    PN(nls)->sys = f;
+    return SUN_NLS_SUCCESS;
+}
+
+static int pn_setlsetup(SUNNonlinearSolver nls, SUNNonlinSolLSetupFn f)
+{
+    PN(nls)->lsetup = f;
+    return SUN_NLS_SUCCESS;
+}
+
+static int pn_setlsolve(SUNNonlinearSolver nls, SUNNonlinSolLSolveFn f)
+{
+    PN(nls)->lsolve = f;
+    return SUN_NLS_SUCCESS;
+}
+
+static int pn_setctest(SUNNonlinearSolver nls, SUNNonlinSolConvTestFn f, void *data)
+{
+    PN(nls)->ctest = f;
+    PN(nls)->ctest_data = data;
+    return SUN_NLS_SUCCESS;
+}
+
+static int pn_setmaxiters(SUNNonlinearSolver nls, int maxiters)
+{
+    if (maxiters < 1) return SUN_NLS_ILL_INPUT;
+    PN(nls)->maxiters = maxiters;
+    return SUN_NLS_SUCCESS;
+}
+
+static int pn_getnumiters(SUNNonlinearSolver nls, long *n)
+{
+    *n = PN(nls)->niters;
+    return SUN_NLS_SUCCESS;
+}
+
+static int pn_getcuriter(SUNNonlinearSolver nls, int *iter)
+{
+    *iter = PN(nls)->curiter;
+    return SUN_NLS_SUCCESS;
+}
+
+static int pn_getnumconvfails(SUNNonlinearSolver nls, long *n)
+{
+    *n = PN(nls)->nconvfails;
+    return SUN_NLS_SUCCESS;
+}
+
+static SUNNonlinearSolver pn_new(N_Vector y, ud *u, SUNContext ctx)
+{
+    SUNNonlinearSolver nls = SUNNonlinSolNewEmpty(ctx);
+    if (!nls) return NULL;
+    pn *p = calloc(1, sizeof *p);
+    nls->content = p;
+    if (!p || !(p->delta = N_VClone(y))) {
+        pn_free(nls);
+        return NULL;
+    }
+    p->maxiters = 3;
+    p->u = u;
+    nls->ops->gettype = pn_gettype;
+    nls->ops->initialize = pn_initialize;
+    nls->ops->solve = pn_solve;
+    nls->ops->free = pn_free;
+    nls->ops->setsysfn = pn_setsys;
+    nls->ops->setlsetupfn = pn_setlsetup;
+    nls->ops->setlsolvefn = pn_setlsolve;
+    nls->ops->setctestfn = pn_setctest;
+    nls->ops->setmaxiters = pn_setmaxiters;
+    nls->ops->getnumiters = pn_getnumiters;
+    nls->ops->getcuriter = pn_getcuriter;
+    nls->ops->getnumconvfails = pn_getnumconvfails;
+    return nls;
+}
+
+/* ------------------------------------------------------------------ run */
+
+const char *integ_sundials_version(void)
+{
+    return SUNDIALS_VERSION;
+}
+
+static const char *hint_for(int flag)
+{
+    switch (flag) {
+    case CV_TOO_MUCH_WORK:
+        return "raise solver.max_steps, or loosen solver.rtol";
+    case CV_TOO_MUCH_ACC:
+        return "loosen solver.rtol and solver.atol";
+    case CV_ERR_FAILURE:
+    case CV_CONV_FAILURE:
+        return "try solver.newton: projected with solver.jacobian: hybrid (the defaults), a "
+               "smaller solver.nonlin_conv_coef, or solver.max_order: 2";
+    case CV_RHSFUNC_FAIL:
+    case CV_REPTD_RHSFUNC_ERR:
+    case CV_UNREC_RHSFUNC_ERR:
+    case CV_FIRST_RHSFUNC_ERR:
+        return "the closed loop produced a non-finite value: check the plant's expressions and "
+               "the gains";
+    default:
+        return "see docs/solver.md";
+    }
+}
+
+#define CK(call)                                                                                   \
+    do {                                                                                           \
+        if ((flag = (call)) < 0) goto cvfail;                                                      \
+    } while (0)
+
+cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, void *udata,
+                      integ_stats *stats, cfii_msg *msg)
+{
+    cfii_status rc = CFII_ENOMEM;
+    SUNContext ctx = NULL;
+    N_Vector y = NULL, atol = NULL;
+    SUNMatrix A = NULL;
+    SUNLinearSolver LS = NULL;
+    SUNNonlinearSolver NLS = NULL;
+    void *cv = NULL;
+    ud u = {.m = m};
+    int flag = 0;
+    const scn_solver *o = &s->solver;
+    const size_t ny = cl_size(m);
+    sunrealtype t = s->t0;
+    memset(stats, 0, sizeof *stats);
+
+    if (SUNContext_Create(CFII_COMM_NULL, &ctx)) goto out;
+    if (!(y = N_VNew_Serial((sunindextype)ny, ctx))) goto out;
+    if (!(atol = N_VClone(y)) || !(u.ewt = N_VClone(y))) goto out;
+    if (!(u.jtmp = malloc(2 * ny * sizeof *u.jtmp))) goto out;
+    if ((rc = cl_initial(m, N_VGetArrayPointer(y), msg))) goto out;
+    rc = CFII_ESOLVER;
+    N_VConst(o->atol, atol);
+    if (o->atol_v > 0)
+        for (size_t j = 0; j < cl_nsub(m); j++)
+            N_VGetArrayPointer(atol)[cl_v_index(m, j)] = o->atol_v;
+
+    if (!(cv = CVodeCreate(CV_BDF, ctx))) goto out;
+    u.cvode = cv;
+#if SUNDIALS_VERSION_MAJOR >= 7
+    SUNContext_ClearErrHandlers(ctx);
+    SUNContext_PushErrHandler(ctx, err_fn, &u);
+#else
+    CK(CVodeSetErrHandlerFn(cv, err_fn, &u));
+#endif
+    CK(CVodeInit(cv, rhs_fn, s->t0, y));
+    CK(CVodeSVtolerances(cv, o->rtol, atol));
+    CK(CVodeSetUserData(cv, &u));
+    rc = CFII_ENOMEM;
+    if (!(A = SUNDenseMatrix((sunindextype)ny, (sunindextype)ny, ctx))) goto out;
+    if (!(LS = SUNLinSol_Dense(y, A, ctx))) goto out;
+    rc = CFII_ESOLVER;
+    CK(CVodeSetLinearSolver(cv, LS, A));
+    if (o->jacobian == SCN_JAC_HYBRID) CK(CVodeSetJacFn(cv, jac_fn));
+    if (o->newton == SCN_NEWTON_PROJECTED) {
+        rc = CFII_ENOMEM;
+        if (!(NLS = pn_new(y, &u, ctx))) goto out;
+        rc = CFII_ESOLVER;
+        CK(CVodeSetNonlinearSolver(cv, NLS));
+    }
+    CK(CVodeSetMaxNumSteps(cv, o->max_steps));
+    CK(CVodeSetMaxOrd(cv, o->max_order));
+    CK(CVodeSetNonlinConvCoef(cv, o->nonlin_conv_coef));
+    CK(CVodeSetMaxNonlinIters(cv, o->max_nonlin_iters));
+    if (o->initial_step > 0) CK(CVodeSetInitStep(cv, o->initial_step));
+    if (o->max_step > 0) CK(CVodeSetMaxStep(cv, o->max_step));
+    CK(CVodeSetStopTime(cv, s->tend));
+
+    if ((rc = out(udata, t, N_VGetArrayPointer(y), msg))) goto out;
+    long nout = (long)floor((s->tend - s->t0) / s->dt + 1e-9);
+    int extra = s->t0 + (double)nout * s->dt < s->tend * (1 - 1e-12) - 1e-300;
+    for (long k = 1; k <= nout + extra; k++) {
+        double tout = k <= nout ? s->t0 + (double)k * s->dt : s->tend;
+        if (tout > s->tend) tout = s->tend;
+        flag = CVode(cv, tout, y, &t, CV_NORMAL);
+        if (flag < 0) goto cvfail;
+        if ((rc = out(udata, tout, N_VGetArrayPointer(y), msg))) goto stats;
+    }
+    rc = CFII_OK;
+    goto stats;
+
+cvfail : {
+    sunrealtype tc = t;
+    char bad[512] = "";
+    CVodeGetCurrentTime(cv, &tc);
+    t = tc;
+    if (cl_bad(m, bad, sizeof bad)) {
+        char tmp[600];
+        snprintf(tmp, sizeof tmp, "; %s", bad);
+        memcpy(bad, tmp, sizeof bad - 1);
+        bad[sizeof bad - 1] = 0;
+    }
+    cfii_msgf(msg, "solver failure at t = %.9g: %s (%s)%s; hint: %s", (double)tc,
+              CVodeGetReturnFlagName(flag), u.errbuf[0] ? u.errbuf : "no detail", bad,
+              hint_for(flag));
+    rc = CFII_ESOLVER;
+}
+stats:
+    if (cv) {
+        long v;
+        int q;
+        sunrealtype h;
+        CVodeGetNumSteps(cv, &v), stats->steps = v;
+        CVodeGetNumRhsEvals(cv, &v), stats->rhs_evals = v;
+        CVodeGetNumJacEvals(cv, &v), stats->jac_evals = v;
+        CVodeGetNumLinSolvSetups(cv, &v), stats->lin_setups = v;
+        CVodeGetNumNonlinSolvIters(cv, &v), stats->nonlin_iters = v;
+        CVodeGetNumNonlinSolvConvFails(cv, &v), stats->nonlin_fails = v;
+        CVodeGetNumErrTestFails(cv, &v), stats->err_fails = v;
+        CVodeGetLastOrder(cv, &q), stats->order = q;
+        CVodeGetLastStep(cv, &h), stats->last_step = h;
+        stats->rhs_evals_jac = u.rhs_jac;
+        stats->projections = u.projections;
+        stats->t_reached = t;
+    }
+out:
+    CVodeFree(&cv);
+    if (NLS) SUNNonlinSolFree(NLS);
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    if (u.ewt) N_VDestroy(u.ewt);
+    if (atol) N_VDestroy(atol);
+    if (y) N_VDestroy(y);
+    free(u.jtmp);
+    if (ctx) SUNContext_Free(&ctx);
+    return rc;
+}

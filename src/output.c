@@ -1,0 +1,396 @@
+/*
+ * output.c: CSV, metrics, bound checks and the summary JSON of a run.
+ *
+ * Metrics are integrals over the output samples (trapezoidal rule): IAE and
+ * ISE of e, RMS of e after the settle time, control energy of u; the time
+ * saturated counts the output intervals that start with |v| >= uM.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "cfii/output.h"
+
+#include <errno.h>
+#include <fnmatch.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct metrics {
+    double max_e, max_e_settle, iae, ise, ise_settle, sat_time, energy;
+    double prev_e, prev_u, prev_t;
+    int prev_sat;
+} metrics;
+
+typedef struct bound {
+    double worst, at; /* largest |signal| on the window, and where */
+    int seen;
+} bound;
+
+struct out_run {
+    cl_model *m;
+    const scn_scenario *s;
+    size_t *sel, nsel;
+    double *row;
+    FILE *f;
+    int to_stdout;
+    char *final_name, *partial_name;
+    int committed;
+    metrics *met; /* per subsystem */
+    cl_subinfo *info;
+    bound *bounds; /* per expect */
+    long *expect_col;
+    long nrows;
+    double t_last, settle;
+    char *fbuf;
+};
+
+cfii_status out_select(const cl_model *m, const scn_scenario *s, size_t **idx, size_t *n,
+                       cfii_msg *msg)
+{
+    size_t nc = cl_ncolumns(m), k = 0;
+    char *use = calloc(nc, 1);
+    size_t *out = calloc(nc, sizeof *out);
+    cfii_status rc = CFII_ENOMEM;
+    if (!use || !out) goto out;
+    use[0] = 1;
+    for (size_t p = 0; p < s->ncolumns; p++) {
+        int hit = 0;
+        for (size_t c = 0; c < nc; c++)
+            if (!fnmatch(s->columns[p], cl_column_name(m, c), 0)) use[c] = hit = 1;
+        if (!hit) {
+            cfii_msgf(msg, "%s: output.columns: '%s' matches no signal", s->path, s->columns[p]);
+            rc = CFII_ESCENARIO;
+            goto out;
+        }
+    }
+    for (size_t c = 0; c < nc; c++)
+        if (use[c] || !s->columns) out[k++] = c;
+    *idx = out;
+    *n = k;
+    out = NULL;
+    rc = CFII_OK;
+out:
+    free(use);
+    free(out);
+    return rc;
+}
+
+static char *cat(const char *a, const char *b)
+{
+    size_t la = strlen(a), lb = strlen(b);
+    char *r = malloc(la + lb + 1);
+    if (!r) return NULL;
+    memcpy(r, a, la);
+    memcpy(r + la, b, lb + 1);
+    return r;
+}
+
+cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, out_run **out,
+                     cfii_msg *msg)
+{
+    cfii_status rc = CFII_ENOMEM;
+    out_run *r = calloc(1, sizeof *r);
+    if (!r) goto out;
+    r->m = m;
+    r->s = s;
+    r->settle = s->settle;
+    size_t nsub = s->nsub;
+    r->row = calloc(cl_ncolumns(m), sizeof *r->row);
+    r->met = calloc(nsub, sizeof *r->met);
+    r->info = calloc(nsub, sizeof *r->info);
+    r->bounds = calloc(s->nexpect + 1, sizeof *r->bounds);
+    r->expect_col = calloc(s->nexpect + 1, sizeof *r->expect_col);
+    if (!r->row || !r->met || !r->info || !r->bounds || !r->expect_col) goto out;
+    for (size_t j = 0; j < nsub; j++)
+        cl_subsystem(m, j, &r->info[j]);
+    for (size_t i = 0; i < s->nexpect; i++)
+        r->expect_col[i] = cl_column_index(m, s->expects[i].signal);
+    if ((rc = out_select(m, s, &r->sel, &r->nsel, msg))) goto out;
+    rc = CFII_ENOMEM;
+    if (csv_path && !strcmp(csv_path, "-")) {
+        r->f = stdout;
+        r->to_stdout = 1;
+    } else if (csv_path) {
+        if (!(r->final_name = cfii_strdup(csv_path))) goto out;
+        if (!(r->partial_name = cat(csv_path, ".partial"))) goto out;
+        if (!(r->f = fopen(r->partial_name, "w"))) {
+            cfii_msgf(msg, "cannot write %s: %s", r->partial_name, strerror(errno));
+            rc = CFII_EIO;
+            goto out;
+        }
+        if ((r->fbuf = malloc(1 << 16))) setvbuf(r->f, r->fbuf, _IOFBF, 1 << 16);
+    }
+    if (r->f) {
+        for (size_t k = 0; k < r->nsel; k++)
+            fprintf(r->f, "%s%s", k ? "," : "", cl_column_name(m, r->sel[k]));
+        fputc('\n', r->f);
+    }
+    *out = r;
+    r = NULL;
+    rc = CFII_OK;
+out:
+    out_free(r);
+    return rc;
+}
+
+cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg)
+{
+    out_run *r = ud;
+    const scn_scenario *s = r->s;
+    if (cl_signals(r->m, t, y, r->row)) {
+        char bad[512];
+        cl_bad(r->m, bad, sizeof bad);
+        cfii_msgf(msg, "a signal is not finite at t = %.9g: %s", t, bad);
+        return CFII_ESOLVER;
+    }
+    const double *row = r->row;
+    if (r->f) {
+        char line[64];
+        for (size_t k = 0; k < r->nsel; k++) {
+            int len = snprintf(line, sizeof line, "%s%.*g", k ? "," : "", s->precision, row[r->sel[k]]);
+            fwrite(line, 1, (size_t)len, r->f);
+        }
+        fputc('\n', r->f);
+        if (ferror(r->f)) {
+            cfii_msgf(msg, "cannot write %s: %s", r->partial_name ? r->partial_name : "stdout",
+                      strerror(errno));
+            return CFII_EIO;
+        }
+    }
+    for (size_t j = 0; j < s->nsub; j++) {
+        metrics *mt = &r->met[j];
+        const cl_subinfo *in = &r->info[j];
+        double e = row[in->col_e], u = row[in->col_u], v = row[in->col_v], ae = fabs(e);
+        if (ae > mt->max_e) mt->max_e = ae;
+        if (t >= r->settle && ae > mt->max_e_settle) mt->max_e_settle = ae;
+        if (r->nrows) {
+            double dt = t - mt->prev_t;
+            mt->iae += 0.5 * dt * (fabs(mt->prev_e) + ae);
+            mt->ise += 0.5 * dt * (mt->prev_e * mt->prev_e + e * e);
+            if (mt->prev_t >= r->settle) mt->ise_settle += 0.5 * dt * (mt->prev_e * mt->prev_e + e * e);
+            mt->energy += 0.5 * dt * (mt->prev_u * mt->prev_u + u * u);
+            if (mt->prev_sat) mt->sat_time += dt;
+        }
+        mt->prev_e = e;
+        mt->prev_u = u;
+        mt->prev_t = t;
+        mt->prev_sat = fabs(v) >= in->uM;
+    }
+    for (size_t i = 0; i < s->nexpect; i++) {
+        const scn_expect *x = &s->expects[i];
+        if (t < x->after - 1e-12 || t > x->before + 1e-12) continue;
+        double a = fabs(row[r->expect_col[i]]);
+        bound *b = &r->bounds[i];
+        if (!b->seen || a > b->worst) {
+            b->worst = a;
+            b->at = t;
+        }
+        b->seen = 1;
+    }
+    r->nrows++;
+    r->t_last = t;
+    return CFII_OK;
+}
+
+cfii_status out_check_expect(const out_run *r, FILE *err)
+{
+    cfii_status rc = CFII_OK;
+    for (size_t i = 0; i < r->s->nexpect; i++) {
+        const scn_expect *x = &r->s->expects[i];
+        const bound *b = &r->bounds[i];
+        if (x->skip || (b->seen && b->worst <= x->max_abs)) continue;
+        rc = CFII_EBOUND;
+        if (!err) continue;
+        if (b->seen)
+            fprintf(err,
+                    "cfii: bound failed: |%s| reaches %.6g at t = %.6g, above %.6g on [%g, %g] "
+                    "(by %.3g)\n",
+                    x->signal, b->worst, b->at, x->max_abs, x->after, x->before,
+                    b->worst - x->max_abs);
+        else
+            fprintf(err, "cfii: bound failed: no sample of %s on [%g, %g]\n", x->signal, x->after,
+                    x->before);
+    }
+    return rc;
+}
+
+const char *out_csv_name(const out_run *r)
+{
+    if (!r || r->to_stdout) return NULL;
+    return r->committed ? r->final_name : r->partial_name;
+}
+
+cfii_status out_close(out_run *r, out_end how, cfii_msg *msg)
+{
+    cfii_status rc = CFII_OK;
+    if (!r->f) return CFII_OK;
+    if (r->to_stdout) {
+        if (fflush(stdout)) {
+            cfii_msgf(msg, "cannot write stdout: %s", strerror(errno));
+            rc = CFII_EIO;
+        }
+        r->f = NULL;
+        return rc;
+    }
+    if (fclose(r->f) && how == OUT_COMMIT) {
+        cfii_msgf(msg, "cannot write %s: %s", r->partial_name, strerror(errno));
+        how = OUT_DISCARD;
+        rc = CFII_EIO;
+    }
+    r->f = NULL;
+    if (how == OUT_COMMIT) {
+        if (rename(r->partial_name, r->final_name)) {
+            cfii_msgf(msg, "cannot rename %s to %s: %s", r->partial_name, r->final_name,
+                      strerror(errno));
+            remove(r->partial_name);
+            return CFII_EIO;
+        }
+        r->committed = 1;
+    } else if (how == OUT_DISCARD) {
+        remove(r->partial_name);
+    }
+    return rc;
+}
+
+static void json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (const unsigned char *p = (const unsigned char *)s; p && *p; p++) {
+        if (*p == '"' || *p == '\\')
+            fprintf(f, "\\%c", *p);
+        else if (*p < 0x20)
+            fprintf(f, "\\u%04x", *p);
+        else
+            fputc(*p, f);
+    }
+    fputc('"', f);
+}
+
+/* JSON has no NaN or infinity. */
+static void json_num(FILE *f, double x)
+{
+    if (isfinite(x))
+        fprintf(f, "%.10g", x);
+    else
+        fputs("null", f);
+}
+
+cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta, cfii_msg *msg)
+{
+    const scn_scenario *s = r->s;
+    char *tmp = cat(path, ".partial");
+    if (!tmp) return CFII_ENOMEM;
+    FILE *f = fopen(tmp, "w");
+    if (!f) {
+        cfii_msgf(msg, "cannot write %s: %s", tmp, strerror(errno));
+        free(tmp);
+        return CFII_EIO;
+    }
+    fprintf(f, "{\n  \"cfii_version\": ");
+    json_str(f, meta->version);
+    fprintf(f, ",\n  \"sundials_version\": ");
+    json_str(f, integ_sundials_version());
+    fprintf(f, ",\n  \"scenario\": ");
+    json_str(f, s->path);
+    fprintf(f, ",\n  \"scenario_sha256\": \"%s\",\n  \"overrides\": [", s->sha256);
+    for (size_t i = 0; i < s->nsets; i++) {
+        fputs(i ? ", " : "", f);
+        json_str(f, s->sets[i]);
+    }
+    fprintf(f, "],\n  \"status\": ");
+    json_str(f, meta->status);
+    if (meta->message) {
+        fprintf(f, ",\n  \"message\": ");
+        json_str(f, meta->message);
+    }
+    fprintf(f, ",\n  \"t_start\": ");
+    json_num(f, s->t0);
+    fprintf(f, ",\n  \"t_end\": ");
+    json_num(f, s->tend);
+    fprintf(f, ",\n  \"t_reached\": ");
+    json_num(f, r->nrows ? r->t_last : s->t0);
+    fprintf(f, ",\n  \"rows\": %ld,\n  \"settle_time\": ", r->nrows);
+    json_num(f, r->settle);
+    fprintf(f, ",\n  \"wall_time_s\": ");
+    json_num(f, meta->wall_time);
+    fprintf(f, ",\n  \"subsystems\": {");
+    for (size_t j = 0; j < s->nsub; j++) {
+        const metrics *mt = &r->met[j];
+        double span = r->t_last - r->settle;
+        fprintf(f, "%s\n    ", j ? "," : "");
+        json_str(f, r->info[j].name);
+        fprintf(f, ": {\"max_abs_e\": ");
+        json_num(f, mt->max_e);
+        fprintf(f, ", \"max_abs_e_after_settle\": ");
+        json_num(f, mt->max_e_settle);
+        fprintf(f, ", \"iae\": ");
+        json_num(f, mt->iae);
+        fprintf(f, ", \"ise\": ");
+        json_num(f, mt->ise);
+        fprintf(f, ", \"rms_e_after_settle\": ");
+        json_num(f, span > 0 ? sqrt(mt->ise_settle / span) : NAN);
+        fprintf(f, ", \"time_saturated\": ");
+        json_num(f, mt->sat_time);
+        fprintf(f, ", \"control_energy\": ");
+        json_num(f, mt->energy);
+        fputc('}', f);
+    }
+    fprintf(f, "\n  },\n  \"expect\": [");
+    for (size_t i = 0; i < s->nexpect; i++) {
+        const scn_expect *x = &s->expects[i];
+        const bound *b = &r->bounds[i];
+        fprintf(f, "%s\n    {\"signal\": ", i ? "," : "");
+        json_str(f, x->signal);
+        fprintf(f, ", \"after\": ");
+        json_num(f, x->after);
+        fprintf(f, ", \"before\": ");
+        json_num(f, x->before);
+        fprintf(f, ", \"max_abs\": ");
+        json_num(f, x->max_abs);
+        fprintf(f, ", \"observed\": ");
+        json_num(f, b->seen ? b->worst : NAN);
+        fprintf(f, ", \"at\": ");
+        json_num(f, b->seen ? b->at : NAN);
+        fprintf(f, ", \"pass\": %s}",
+                x->skip ? "null" : b->seen && b->worst <= x->max_abs ? "true" : "false");
+    }
+    const integ_stats *st = meta->stats;
+    fprintf(f,
+            "%s],\n  \"solver\": {\"steps\": %ld, \"rhs_evals\": %ld, \"rhs_evals_jacobian\": %ld, "
+            "\"jac_evals\": %ld, \"lin_setups\": %ld, \"nonlin_iters\": %ld, "
+            "\"nonlin_conv_fails\": %ld, \"err_test_fails\": %ld, \"projections\": %ld, "
+            "\"last_order\": %d, \"last_step\": ",
+            s->nexpect ? "\n  " : "", st->steps, st->rhs_evals, st->rhs_evals_jac, st->jac_evals,
+            st->lin_setups, st->nonlin_iters, st->nonlin_fails, st->err_fails, st->projections,
+            st->order);
+    json_num(f, st->last_step);
+    fprintf(f, "}\n}\n");
+    int bad = ferror(f);
+    bad |= fclose(f) != 0;
+    if (bad || rename(tmp, path)) {
+        cfii_msgf(msg, "cannot write %s: %s", path, strerror(errno));
+        remove(tmp);
+        free(tmp);
+        return CFII_EIO;
+    }
+    free(tmp);
+    return CFII_OK;
+}
+
+void out_free(out_run *r)
+{
+    if (!r) return;
+    if (r->f && !r->to_stdout) {
+        fclose(r->f);
+        remove(r->partial_name);
+    }
+    free(r->fbuf);
+    free(r->final_name);
+    free(r->partial_name);
+    free(r->sel);
+    free(r->row);
+    free(r->met);
+    free(r->info);
+    free(r->bounds);
+    free(r->expect_col);
+    free(r);
+}
