@@ -367,8 +367,8 @@ static const char *hint_for(int flag)
     case CV_REPTD_RHSFUNC_ERR:
     case CV_UNREC_RHSFUNC_ERR:
     case CV_FIRST_RHSFUNC_ERR:
-        return "the closed loop produced a non-finite value: check the plant's expressions and "
-               "the gains";
+        return "the closed loop produced a non-finite value: check the expressions (a division "
+               "by zero, the root or logarithm of a negative number) and the gains";
     default:
         return "see docs/solver.md";
     }
@@ -462,9 +462,11 @@ cvfail : {
         memcpy(bad, tmp, sizeof bad - 1);
         bad[sizeof bad - 1] = 0;
     }
+    char *fname = CVodeGetReturnFlagName(flag); /* malloc'd by SUNDIALS */
     cfii_msgf(msg, "solver failure at t = %.9g: %s (%s)%s; hint: %s", (double)tc,
-              CVodeGetReturnFlagName(flag), u.errbuf[0] ? u.errbuf : "no detail", bad,
-              hint_for(flag));
+              fname ? fname : "?", u.errbuf[0] ? u.errbuf : "no detail", bad,
+              bad[0] ? hint_for(CV_RHSFUNC_FAIL) : hint_for(flag));
+    free(fname);
     rc = CFII_ESOLVER;
 }
 stats:

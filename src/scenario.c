@@ -14,6 +14,7 @@
  * sections 1 and 3 (c_1..c_{n+1} in the sense of the paper's (48), and
  * W - Gamma C of each observer) are checked and reported as warnings.
  */
+#define _POSIX_C_SOURCE 200809L
 #include "cfii/scenario.h"
 
 #include <errno.h>
@@ -23,6 +24,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <yaml.h>
 
 #include "cfii/expr.h"
@@ -269,6 +271,10 @@ static cfii_status get_num(rd *r, yaml_node_t *n, const char *what, double *out)
         return CFII_OK;
     }
     if (!*v) return err(r, n, "%s must be a number", what);
+    if (n->data.scalar.style == YAML_PLAIN_SCALAR_STYLE &&
+        (!strcasecmp(v, ".nan") || !strcasecmp(v, ".inf") || !strcasecmp(v, "-.inf") ||
+         !strcasecmp(v, "+.inf")))
+        return err(r, n, "%s must be a finite number, not %s", what, v);
     expr *e = NULL;
     cfii_msg m;
     cfii_status rc = expr_compile(v, r->pst, EXPR_PARAM, &e, &m);
@@ -1373,10 +1379,10 @@ cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scen
         for (; s->nsets < nsets; s->nsets++)
             if (!(s->sets[s->nsets] = cfii_strdup(sets[s->nsets]))) goto out;
     }
-    s->solver = (scn_solver){.rtol = 1e-6,
+    s->solver = (scn_solver){.rtol = 1e-7,
                              .atol = 1e-8,
                              .atol_v = 0,
-                             .max_steps = 500000,
+                             .max_steps = 50000,
                              .max_order = 5,
                              .nonlin_conv_coef = 0.1,
                              .max_nonlin_iters = 3,

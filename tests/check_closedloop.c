@@ -1,0 +1,213 @@
+/* check_closedloop.c: the assembled closed loop (closedloop.c): the command
+ * filter against its exact solution, the initial state of controller.md
+ * section 5, the Jacobian against plain difference quotients, any m and n_j,
+ * and a non-finite right-hand side reported with its signal and time. */
+#include <check.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cfii/closedloop.h"
+#include "cfii/integrator.h"
+#include "cfii/scenario.h"
+#include "support.h"
+
+static long state_index(const cl_model *m, const char *name)
+{
+    char buf[256];
+    for (size_t i = 0; i < cl_size(m); i++) {
+        cl_state_name(m, i, buf, sizeof buf);
+        if (!strcmp(buf, name)) return (long)i;
+    }
+    return -1;
+}
+
+typedef struct filt {
+    long idx;
+    double tau, worst;
+    int rows;
+} filt;
+
+static cfii_status on_row(void *ud, double t, const double *y, cfii_msg *msg)
+{
+    (void)msg;
+    filt *f = ud;
+    double tau = f->tau;
+    double exact = (sin(t) - tau * cos(t) + tau * exp(-t / tau)) / (1 + tau * tau);
+    double d = fabs(y[f->idx] - exact);
+    if (d > f->worst) f->worst = d;
+    f->rows++;
+    return CFII_OK;
+}
+
+START_TEST(command_filter_exact)
+{
+    scn_scenario *s = NULL;
+    cl_model *m = NULL;
+    cfii_msg msg;
+    char *sets[] = {"solver.rtol=1e-10", "solver.atol=1e-12"};
+    ck_assert_int_eq(scn_load(src_path("tests/data/filter.yaml"), sets, 2, &s, &msg), CFII_OK);
+    ck_assert_int_eq(cl_build(s, &m, &msg), CFII_OK);
+    filt f = {state_index(m, "s1.phif1_1"), 0.7, 0, 0};
+    ck_assert_int_ge(f.idx, 0);
+    integ_stats st;
+    ck_assert_int_eq(integ_run(m, s, on_row, &f, &st, &msg), CFII_OK);
+    ck_assert_int_eq(f.rows, 101);
+    printf("command filter: largest error against the exact solution %.3g\n", f.worst);
+    ck_assert_double_le(f.worst, 1e-7);
+    cl_free(m);
+    scn_free(s);
+}
+END_TEST
+
+START_TEST(initial_state_section5)
+{
+    scn_scenario *s = NULL;
+    cl_model *m = NULL;
+    cfii_msg msg;
+    ck_assert_int_eq(scn_load(src_path("scenarios/example1.yaml"), NULL, 0, &s, &msg), CFII_OK);
+    ck_assert_int_eq(cl_build(s, &m, &msg), CFII_OK);
+    double *y = calloc(cl_size(m), sizeof *y);
+    ck_assert_int_eq(cl_initial(m, y, &msg), CFII_OK);
+    struct {
+        const char *name;
+        double v;
+    } want[] = {{"x11", 1},        {"x12", -0.5},       {"d1.eta2", 2},     {"s1.v", 0},
+                {"s1.chihat", 0},  {"s1.zf1", 1},       {"s1.zf2", -0.5},   {"s1.zf3", 0},
+                {"s1.xi1", 0},     {"s1.af1", 0},       {"s1.phif1_1", 1},  {"s1.thhat1_1", 0},
+                {"s1.etahf2_1", 0}, {"s2.zf1", -1},     {"s2.phif2_1", -1}, {"s2.etahf1_2", 0}};
+    for (size_t i = 0; i < sizeof want / sizeof *want; i++) {
+        long k = state_index(m, want[i].name);
+        ck_assert_msg(k >= 0, "no state %s", want[i].name);
+        ck_assert_msg(y[k] == want[i].v, "%s = %g, want %g", want[i].name, y[k], want[i].v);
+    }
+    /* 4 plant + 4 exosystem + 2 x (v, chihat, 3 xi, 3 zf, 2 af, 1 phif, 1 thhat, 2 etahf) */
+    ck_assert_uint_eq(cl_size(m), 36);
+    free(y);
+    cl_free(m);
+    scn_free(s);
+}
+END_TEST
+
+/* The assembled Jacobian against central differences of the right-hand side
+ * at random states, where the sliding layer is wide enough for differences. */
+static void jacobian_at(const char *path, char *const *sets, size_t nsets, unsigned seed)
+{
+    scn_scenario *s = NULL;
+    cl_model *m = NULL;
+    cfii_msg msg;
+    ck_assert_int_eq(scn_load(path, sets, nsets, &s, &msg), CFII_OK);
+    ck_assert_int_eq(cl_build(s, &m, &msg), CFII_OK);
+    size_t n = cl_size(m);
+    double *y = calloc(n, sizeof *y), *fy = calloc(n, sizeof *fy), *ewt = calloc(n, sizeof *ewt);
+    double *J = calloc(n * n, sizeof *J), *tmp = calloc(2 * n, sizeof *tmp);
+    double *yp = calloc(n, sizeof *yp), *fp = calloc(n, sizeof *fp), *fm = calloc(n, sizeof *fm);
+    ck_assert_int_eq(cl_initial(m, y, &msg), CFII_OK);
+    srand(seed);
+    for (int trial = 0; trial < 5; trial++) {
+        for (size_t i = 0; i < n; i++)
+            yp[i] = y[i] * (1 + 0.2 * (rand() / (double)RAND_MAX - 0.5)) + 0.05 * (rand() / (double)RAND_MAX - 0.5);
+        double t = 0.3 * trial;
+        ck_assert_int_eq(cl_rhs(m, t, yp, fy), 0);
+        for (size_t i = 0; i < n; i++)
+            ewt[i] = 1 / (1e-7 * fabs(yp[i]) + 1e-8);
+        ck_assert_int_eq(cl_jac(m, t, yp, fy, ewt, 1e-3, J, tmp), 0);
+        double worst = 0;
+        size_t wi = 0, wk = 0;
+        for (size_t k = 0; k < n; k++) {
+            double h = 1e-6 * (1 + fabs(yp[k])), keep = yp[k];
+            yp[k] = keep + h;
+            cl_rhs(m, t, yp, fp);
+            yp[k] = keep - h;
+            cl_rhs(m, t, yp, fm);
+            yp[k] = keep;
+            double scale = 0;
+            for (size_t i = 0; i < n; i++)
+                scale = fmax(scale, fabs((fp[i] - fm[i]) / (2 * h)));
+            for (size_t i = 0; i < n; i++) {
+                double d = fabs(J[k * n + i] - (fp[i] - fm[i]) / (2 * h)) / (1 + scale);
+                if (d > worst) {
+                    worst = d;
+                    wi = i;
+                    wk = k;
+                }
+            }
+        }
+        char ni[256], nk[256];
+        cl_state_name(m, wi, ni, sizeof ni);
+        cl_state_name(m, wk, nk, sizeof nk);
+        /* Forward differences with CVODE's increments carry a rounding error of
+         * about sqrt(machine epsilon) relative to the column: allow 2e-3. */
+        if (trial == 0) printf("jacobian %s: largest relative difference %.3g\n", path, worst);
+        ck_assert_msg(worst < 2e-3, "%s trial %d: Jacobian differs by %g (relative) at d %s' / d %s",
+                      path, trial, worst, ni, nk);
+    }
+    free(y), free(fy), free(ewt), free(J), free(tmp), free(yp), free(fp), free(fm);
+    cl_free(m);
+    scn_free(s);
+}
+
+START_TEST(jacobian_matches_difference_quotients)
+{
+    char *wide[] = {"controller.defaults.vartheta=10"};
+    char *mid[] = {"controller.defaults.vartheta=1"};
+    char *nuss[] = {"controller.last_step=nussbaum", "controller.adaptation=lyapunov"};
+    jacobian_at(src_path("scenarios/example1.yaml"), wide, 1, 1);
+    jacobian_at(src_path("scenarios/example1.yaml"), mid, 1, 2);
+    jacobian_at(src_path("scenarios/example1.yaml"), nuss, 2, 3);
+    /* Third-order chains multiply 1/tau_alpha three times: a slower virtual-
+     * control filter keeps the reference differences accurate there. */
+    char *mimo[] = {"controller.defaults.vartheta=10", "controller.tau_alpha=0.1"};
+    jacobian_at(src_path("tests/data/mimo3.yaml"), mimo, 2, 4);
+}
+END_TEST
+
+START_TEST(any_orders_and_sizes)
+{
+    run_result r;
+    run_scenario(src_path("tests/data/mimo3.yaml"), NULL, 0, &r);
+    ck_assert_msg(r.status == CFII_OK, "%s", r.msg.text);
+    ck_assert_uint_eq(r.nrow, 1001);
+    /* One estimate column per regressor entry, one dhat per observed channel. */
+    ck_assert_int_ge(run_col(&r, "A.est1_2"), 0);
+    ck_assert_int_ge(run_col(&r, "C.est2_1"), 0);
+    ck_assert_int_ge(run_col(&r, "B.dhat1"), 0);
+    ck_assert_int_ge(run_col(&r, "C.dhat3"), 0);
+    ck_assert_int_lt(run_col(&r, "B.dhat2"), 0);
+    ck_assert_int_ge(run_col(&r, "dc"), 0);
+    const char *e[] = {"A.e", "B.e", "C.e"};
+    for (int j = 0; j < 3; j++) {
+        double late = run_max_abs(&r, e[j], 5, 10);
+        printf("mimo3: max|%s| on [5, 10] = %.4g\n", e[j], late);
+        ck_assert_double_le(late, 0.05);
+    }
+    run_result_free(&r);
+}
+END_TEST
+
+START_TEST(non_finite_rate_is_reported)
+{
+    run_result r;
+    run_scenario(src_path("tests/data/blowup.yaml"), NULL, 0, &r);
+    ck_assert_int_eq(r.status, CFII_ESOLVER);
+    ck_assert_msg(strstr(r.msg.text, "solver failure at t = 0.3"), "%s", r.msg.text);
+    ck_assert_msg(strstr(r.msg.text, "the derivative of x1 is not finite"), "%s", r.msg.text);
+    ck_assert_msg(strstr(r.msg.text, "division by zero"), "%s", r.msg.text);
+    ck_assert_uint_eq(r.nrow, 31); /* t = 0 .. 0.30 */
+    run_result_free(&r);
+}
+END_TEST
+
+int main(void)
+{
+    Suite *s = suite_create("closedloop");
+    TCase *tc = tcase_create("core");
+    tcase_add_test(tc, command_filter_exact);
+    tcase_add_test(tc, initial_state_section5);
+    tcase_add_test(tc, jacobian_matches_difference_quotients);
+    tcase_add_test(tc, any_orders_and_sizes);
+    tcase_add_test(tc, non_finite_rate_is_reported);
+    suite_add_tcase(s, tc);
+    return run_suite(s);
+}

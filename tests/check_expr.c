@@ -1,0 +1,125 @@
+/* check_expr.c: expression compilation and binding (expr.c). */
+#include <check.h>
+#include <math.h>
+#include <string.h>
+
+#include "cfii/expr.h"
+#include "support.h"
+
+static expr_symtab *st;
+static double x, y, p, t;
+
+static void setup(void)
+{
+    cfii_msg m;
+    ck_assert_int_eq(expr_symtab_new(&st), CFII_OK);
+    ck_assert_int_eq(expr_symtab_add(st, "t", &t, EXPR_TIME, &m), CFII_OK);
+    ck_assert_int_eq(expr_symtab_add(st, "x", &x, EXPR_STATE, &m), CFII_OK);
+    ck_assert_int_eq(expr_symtab_add(st, "y", &y, EXPR_DIST, &m), CFII_OK);
+    ck_assert_int_eq(expr_symtab_add(st, "p", &p, EXPR_PARAM, &m), CFII_OK);
+}
+
+static void teardown(void)
+{
+    expr_symtab_free(st);
+    st = NULL;
+}
+
+START_TEST(binds_by_pointer)
+{
+    expr *e = NULL;
+    cfii_msg m;
+    ck_assert_int_eq(expr_compile("x^2 + p*sin(t)", st, EXPR_ALL, &e, &m), CFII_OK);
+    x = 3;
+    p = 2;
+    t = 0.5;
+    ck_assert_double_eq_tol(expr_eval(e), 9 + 2 * sin(0.5), 1e-15);
+    x = -1; /* no recompilation: the new value is seen */
+    ck_assert_double_eq_tol(expr_eval(e), 1 + 2 * sin(0.5), 1e-15);
+    ck_assert_int_eq(expr_nvars(e), 3);
+    expr_free(e);
+}
+END_TEST
+
+START_TEST(lists_only_used_names)
+{
+    expr *e = NULL;
+    cfii_msg m;
+    ck_assert_int_eq(expr_compile("2*x + pi", st, EXPR_ALL, &e, &m), CFII_OK);
+    ck_assert_int_eq(expr_nvars(e), 1);
+    ck_assert_str_eq(expr_var_name(e, 0), "x");
+    expr_free(e);
+}
+END_TEST
+
+START_TEST(unknown_name_is_named)
+{
+    expr *e = NULL;
+    cfii_msg m;
+    ck_assert_int_eq(expr_compile("x + velocity*2", st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
+    ck_assert_ptr_null(e);
+    ck_assert_msg(strstr(m.text, "unknown name 'velocity'"), "%s", m.text);
+    ck_assert_msg(strstr(m.text, "x + velocity*2"), "%s", m.text);
+}
+END_TEST
+
+START_TEST(syntax_error_is_reported)
+{
+    expr *e = NULL;
+    cfii_msg m;
+    ck_assert_int_eq(expr_compile("x + (2*", st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
+    ck_assert_msg(strstr(m.text, "x + (2*"), "%s", m.text);
+    ck_assert_int_eq(expr_compile("", st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
+    ck_assert_int_eq(expr_compile("sin(x, x)", st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
+}
+END_TEST
+
+START_TEST(invisible_class_is_refused)
+{
+    expr *e = NULL;
+    cfii_msg m;
+    ck_assert_int_eq(expr_compile("x + y", st, EXPR_STATE | EXPR_TIME, &e, &m), CFII_ESCENARIO);
+    ck_assert_msg(strstr(m.text, "'y' is a true disturbance"), "%s", m.text);
+}
+END_TEST
+
+START_TEST(names_are_checked)
+{
+    cfii_msg m;
+    double z;
+    ck_assert_int_eq(expr_symtab_add(st, "x", &z, EXPR_STATE, &m), CFII_ESCENARIO);
+    ck_assert_msg(strstr(m.text, "already used"), "%s", m.text);
+    ck_assert_int_eq(expr_symtab_add(st, "sin", &z, EXPR_STATE, &m), CFII_ESCENARIO);
+    ck_assert_int_eq(expr_symtab_add(st, "2x", &z, EXPR_STATE, &m), CFII_ESCENARIO);
+    ck_assert_int_eq(expr_symtab_add(st, "a.b", &z, EXPR_STATE, &m), CFII_ESCENARIO);
+    ck_assert(expr_name_ok("x_1"));
+    ck_assert(!expr_name_ok("t"));
+}
+END_TEST
+
+START_TEST(division_by_zero_is_not_finite)
+{
+    expr *e = NULL;
+    cfii_msg m;
+    ck_assert_int_eq(expr_compile("1/x", st, EXPR_ALL, &e, &m), CFII_OK);
+    x = 0;
+    ck_assert(!isfinite(expr_eval(e)));
+    expr_free(e);
+}
+END_TEST
+
+int main(void)
+{
+    Suite *s = suite_create("expr");
+    TCase *tc = tcase_create("core");
+    tcase_add_checked_fixture(tc, setup, teardown);
+    tcase_add_test(tc, binds_by_pointer);
+    tcase_add_test(tc, lists_only_used_names);
+    tcase_add_test(tc, unknown_name_is_named);
+    tcase_add_test(tc, syntax_error_is_reported);
+    tcase_add_test(tc, invisible_class_is_refused);
+    tcase_add_test(tc, names_are_checked);
+    tcase_add_test(tc, division_by_zero_is_not_finite);
+    suite_add_tcase(s, tc);
+    return run_suite(s);
+}

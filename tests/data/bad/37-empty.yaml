@@ -1,0 +1,3 @@
+# expect-status: 3
+# expect-message: the scenario is empty
+# expect-at: none

@@ -1,0 +1,4 @@
+# expect-status: 3
+# expect-message: the scenario is empty
+# expect-at: none
+# nothing here

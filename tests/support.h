@@ -1,0 +1,41 @@
+/* support.h: helpers shared by the tests: running a scenario through the
+ * library and keeping every signal at every output time. */
+#ifndef CFII_TEST_SUPPORT_H
+#define CFII_TEST_SUPPORT_H
+
+#include <stddef.h>
+
+#include "cfii/closedloop.h"
+#include "cfii/error.h"
+#include "cfii/integrator.h"
+#include "cfii/scenario.h"
+
+typedef struct run_result {
+    cfii_status status;
+    cfii_msg msg;
+    size_t ncol, nrow;
+    char **names; /* ncol */
+    double *data; /* nrow x ncol, row-major */
+    integ_stats stats;
+} run_result;
+
+/* Path of a file in the source tree. */
+const char *src_path(const char *rel);
+
+/* Loads, builds and integrates a scenario with the given --set overrides. */
+void run_scenario(const char *path, const char *const *sets, size_t nsets, run_result *out);
+void run_result_free(run_result *r);
+
+/* Column index by name, or -1. */
+long run_col(const run_result *r, const char *name);
+double run_at(const run_result *r, size_t row, long col);
+
+/* Runs a suite without forking (no time limit; readable under valgrind);
+ * returns the exit status. */
+struct Suite;
+int run_suite(struct Suite *s);
+
+/* Largest |column| over rows with t in [t0, t1]. */
+double run_max_abs(const run_result *r, const char *name, double t0, double t1);
+
+#endif
