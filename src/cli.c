@@ -140,9 +140,10 @@ static int cmd_run(const opts *o)
     progress p = {r, !o->quiet && isatty(2), s->t0, s->tend, 0};
     rc = integ_run(m, s, on_output, &p, &stats, &msg);
     if (p.tty) fputc('\n', stderr);
-    cfii_status rc_close = out_close(r, rc == CFII_OK ? OUT_COMMIT
-                                        : rc == CFII_ESOLVER ? OUT_KEEP_PARTIAL
-                                                             : OUT_DISCARD,
+    cfii_status rc_close = out_close(r,
+                                     rc == CFII_OK        ? OUT_COMMIT
+                                     : rc == CFII_ESOLVER ? OUT_KEEP_PARTIAL
+                                                          : OUT_DISCARD,
                                      rc ? NULL : &msg);
     if (!rc) rc = rc_close;
     double wall = now() - w0;
@@ -182,11 +183,13 @@ done:
 
 int cli_main(int argc, char **argv)
 {
-    static const struct option longopts[] = {
-        {"output", required_argument, NULL, 'o'}, {"summary", required_argument, NULL, 's'},
-        {"set", required_argument, NULL, 'S'},    {"quiet", no_argument, NULL, 'q'},
-        {"help", no_argument, NULL, 'h'},         {"version", no_argument, NULL, 'V'},
-        {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {{"output", required_argument, NULL, 'o'},
+                                             {"summary", required_argument, NULL, 's'},
+                                             {"set", required_argument, NULL, 'S'},
+                                             {"quiet", no_argument, NULL, 'q'},
+                                             {"help", no_argument, NULL, 'h'},
+                                             {"version", no_argument, NULL, 'V'},
+                                             {NULL, 0, NULL, 0}};
     opts o = {0};
     int rc;
     if (argc < 2) return usage_error("%s", "no command given");
@@ -214,8 +217,12 @@ int cli_main(int argc, char **argv)
     rc = -1;
     while (rc < 0 && (c = getopt_long(ac, av, ":o:s:S:qhV", longopts, NULL)) != -1) {
         switch (c) {
-        case 'o': o.output = optarg; break;
-        case 's': o.summary = optarg; break;
+        case 'o':
+            o.output = optarg;
+            break;
+        case 's':
+            o.summary = optarg;
+            break;
         case 'S': {
             char **parts = NULL, *value = NULL;
             size_t np = 0;
@@ -230,11 +237,23 @@ int cli_main(int argc, char **argv)
             o.sets[o.nsets++] = optarg;
             break;
         }
-        case 'q': o.quiet = 1; break;
-        case 'h': fputs(usage_text, stdout); rc = 0; break;
-        case 'V': printf("cfii %s\n", CFII_VERSION); rc = 0; break;
-        case ':': rc = usage_error("option %s needs a value", av[optind - 1]); break;
-        default: rc = usage_error("unknown option '%s'", av[optind - 1]); break;
+        case 'q':
+            o.quiet = 1;
+            break;
+        case 'h':
+            fputs(usage_text, stdout);
+            rc = 0;
+            break;
+        case 'V':
+            printf("cfii %s\n", CFII_VERSION);
+            rc = 0;
+            break;
+        case ':':
+            rc = usage_error("option %s needs a value", av[optind - 1]);
+            break;
+        default:
+            rc = usage_error("unknown option '%s'", av[optind - 1]);
+            break;
         }
     }
     if (rc < 0) {

@@ -25,7 +25,7 @@
 
 typedef struct cl_dist {
     const scn_dist *sc;
-    size_t off; /* first exosystem state in y */
+    size_t off;   /* first exosystem state in y */
     expr **varpi; /* linear: r (entries may be NULL) */
     expr **rates; /* general: r */
     expr *output; /* general */
@@ -37,8 +37,8 @@ typedef struct cl_subsys {
     ctl_sub ctl;
     ctl_work work;
     expr *yr, *yrd, **meas, **phi, **f;
-    double *x, *phiv, *fv;      /* ctl_in arrays */
-    double yrv, yrdv, e;        /* for the columns */
+    double *x, *phiv, *fv; /* ctl_in arrays */
+    double yrv, yrdv, e;   /* for the columns */
     double *thhat0, *etahf0;
 } cl_subsys;
 
@@ -162,8 +162,8 @@ int cl_bad(const cl_model *m, char *buf, size_t size)
     if (!m->bad) return 0;
     char name[256];
     cl_state_name(m, m->bad_idx, name, sizeof name);
-    snprintf(buf, size, "%s of %s is not finite at t = %.9g", m->bad_deriv ? "the derivative" : "the value",
-             name, m->bad_t);
+    snprintf(buf, size, "%s of %s is not finite at t = %.9g",
+             m->bad_deriv ? "the derivative" : "the value", name, m->bad_t);
     return 1;
 }
 
@@ -255,8 +255,10 @@ void cl_state_name(const cl_model *m, size_t i, char *buf, size_t size)
             while (ch + 1 < b->ctl.n && offs[ch + 1] <= rel)
                 ch++;
             snprintf(buf, size, "%s.%s%d_%d", nm,
-                     base == L->phif ? "phif" : base == L->thhat ? "thhat" : "etahf", ch + 1,
-                     rel - offs[ch] + 1);
+                     base == L->phif    ? "phif"
+                     : base == L->thhat ? "thhat"
+                                        : "etahf",
+                     ch + 1, rel - offs[ch] + 1);
         }
         return;
     }
@@ -392,8 +394,8 @@ static cfii_status build_sub(cl_model *m, size_t j, cfii_msg *msg)
     for (int i = 0; i < n; i++) {
         const scn_channel *sch = &sc->ch[i];
         ctl_channel *cc = &ch[i];
-        *cc = (ctl_channel){.q = sch->q, .r = sch->r, .k = sch->k, .gamma = sch->gamma,
-                            .sigma = sch->sigma};
+        *cc = (ctl_channel){
+            .q = sch->q, .r = sch->r, .k = sch->k, .gamma = sch->gamma, .sigma = sch->sigma};
         if (sch->r) {
             size_t r = (size_t)sch->r;
             cc->W = malloc(sizeof(double) * r * r);
@@ -578,7 +580,8 @@ cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg)
         if (cl_column_index(m, s->expects[i].signal) < 0) {
             char where[1200];
             scn_where(s, s->expects[i].loc, where, sizeof where);
-            cfii_msgf(msg, "%s: expect: unknown signal '%s' (signals are the CSV columns, e.g. %s.e)",
+            cfii_msgf(msg,
+                      "%s: expect: unknown signal '%s' (signals are the CSV columns, e.g. %s.e)",
                       where, s->expects[i].signal, s->subs[0].name);
             goto out;
         }

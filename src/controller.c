@@ -164,7 +164,8 @@ void ctl_rhs(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y, d
             if (s->adaptation == CTL_II) {
                 const double beta = c->gamma * pf * zf[i];
                 est = thhat[qo + k] + beta;
-                thd[qo + k] = -c->gamma * pf * S - c->gamma * pfd * zf[i] - c->gamma * c->sigma * est;
+                thd[qo + k] =
+                    -c->gamma * pf * S - c->gamma * pfd * zf[i] - c->gamma * c->sigma * est;
                 estd = thd[qo + k] + c->gamma * (pfd * zf[i] + pf * zfd[i]);
             } else {
                 est = thhat[qo + k];

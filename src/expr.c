@@ -39,9 +39,9 @@ struct expr {
 
 /* muparser's built-in functions and constants, plus cfii's own names. */
 static const char *const reserved[] = {
-    "sin",  "cos",   "tan",   "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh",
-    "acosh", "atanh", "log2", "log10", "log", "ln",  "exp",  "sqrt", "sign", "rint",
-    "abs",  "min",   "max",   "sum",  "avg",  "_pi",  "_e",   "pi",   "t",    NULL,
+    "sin",   "cos",   "tan",  "asin",  "acos", "atan", "sinh", "cosh", "tanh", "asinh",
+    "acosh", "atanh", "log2", "log10", "log",  "ln",   "exp",  "sqrt", "sign", "rint",
+    "abs",   "min",   "max",  "sum",   "avg",  "_pi",  "_e",   "pi",   "t",    NULL,
 };
 
 int expr_name_ok(const char *name)
@@ -58,13 +58,20 @@ int expr_name_ok(const char *name)
 const char *expr_class_str(unsigned cls)
 {
     switch (cls) {
-    case EXPR_TIME: return "time";
-    case EXPR_PARAM: return "parameter";
-    case EXPR_STATE: return "plant state";
-    case EXPR_INPUT: return "plant input";
-    case EXPR_DIST: return "true disturbance";
-    case EXPR_DSTATE: return "exosystem state";
-    default: return "symbol";
+    case EXPR_TIME:
+        return "time";
+    case EXPR_PARAM:
+        return "parameter";
+    case EXPR_STATE:
+        return "plant state";
+    case EXPR_INPUT:
+        return "plant input";
+    case EXPR_DIST:
+        return "true disturbance";
+    case EXPR_DSTATE:
+        return "exosystem state";
+    default:
+        return "symbol";
     }
 }
 

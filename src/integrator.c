@@ -203,8 +203,8 @@ static int project(pn *p, N_Vector ycor, void *cvode)
     return 0;
 }
 
-static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector w,
-                    sunrealtype tol, sunbooleantype call_lsetup, void *mem)
+static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector w, sunrealtype tol,
+                    sunbooleantype call_lsetup, void *mem)
 {
     (void)y0; /* the predictor; ycor holds the initial correction */
     pn *p = PN(nls);

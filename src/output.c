@@ -146,7 +146,8 @@ cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg)
     if (r->f) {
         char line[64];
         for (size_t k = 0; k < r->nsel; k++) {
-            int len = snprintf(line, sizeof line, "%s%.*g", k ? "," : "", s->precision, row[r->sel[k]]);
+            int len =
+                snprintf(line, sizeof line, "%s%.*g", k ? "," : "", s->precision, row[r->sel[k]]);
             fwrite(line, 1, (size_t)len, r->f);
         }
         fputc('\n', r->f);
@@ -166,7 +167,8 @@ cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg)
             double dt = t - mt->prev_t;
             mt->iae += 0.5 * dt * (fabs(mt->prev_e) + ae);
             mt->ise += 0.5 * dt * (mt->prev_e * mt->prev_e + e * e);
-            if (mt->prev_t >= r->settle) mt->ise_settle += 0.5 * dt * (mt->prev_e * mt->prev_e + e * e);
+            if (mt->prev_t >= r->settle)
+                mt->ise_settle += 0.5 * dt * (mt->prev_e * mt->prev_e + e * e);
             mt->energy += 0.5 * dt * (mt->prev_u * mt->prev_u + u * u);
             if (mt->prev_sat) mt->sat_time += dt;
         }
@@ -351,7 +353,9 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
         fprintf(f, ", \"at\": ");
         json_num(f, b->seen ? b->at : NAN);
         fprintf(f, ", \"pass\": %s}",
-                x->skip ? "null" : b->seen && b->worst <= x->max_abs ? "true" : "false");
+                x->skip                             ? "null"
+                : b->seen && b->worst <= x->max_abs ? "true"
+                                                    : "false");
     }
     const integ_stats *st = meta->stats;
     fprintf(f,

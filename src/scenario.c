@@ -111,8 +111,8 @@ static cfii_status errv(rd *r, yaml_node_t *n, const char *fmt, va_list ap)
     return CFII_ESCENARIO;
 }
 
-__attribute__((format(printf, 3, 4))) static cfii_status err(rd *r, yaml_node_t *n,
-                                                             const char *fmt, ...)
+__attribute__((format(printf, 3, 4))) static cfii_status err(rd *r, yaml_node_t *n, const char *fmt,
+                                                             ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -144,17 +144,20 @@ static int is_null(yaml_node_t *n)
     if (!n) return 1;
     if (n->type != YAML_SCALAR_NODE || n->data.scalar.style != YAML_PLAIN_SCALAR_STYLE) return 0;
     const char *v = scalar(n);
-    return !*v || !strcmp(v, "~") || !strcmp(v, "null") || !strcmp(v, "Null") ||
-           !strcmp(v, "NULL");
+    return !*v || !strcmp(v, "~") || !strcmp(v, "null") || !strcmp(v, "Null") || !strcmp(v, "NULL");
 }
 
 static const char *type_name(yaml_node_t *n)
 {
     switch (n->type) {
-    case YAML_SCALAR_NODE: return "a scalar";
-    case YAML_SEQUENCE_NODE: return "a list";
-    case YAML_MAPPING_NODE: return "a mapping";
-    default: return "nothing";
+    case YAML_SCALAR_NODE:
+        return "a scalar";
+    case YAML_SEQUENCE_NODE:
+        return "a list";
+    case YAML_MAPPING_NODE:
+        return "a mapping";
+    default:
+        return "nothing";
     }
 }
 
@@ -506,8 +509,7 @@ static cfii_status apply_set(rd *r, int which, const char *arg)
                 /* Missing (or null): add a mapping, or the scalar itself. */
                 int kid = add_scalar(r, parts[i]);
                 int vid = last ? add_scalar(r, value)
-                               : yaml_document_add_mapping(&r->doc, NULL,
-                                                           YAML_BLOCK_MAPPING_STYLE);
+                               : yaml_document_add_mapping(&r->doc, NULL, YAML_BLOCK_MAPPING_STYLE);
                 if (!kid || !vid) {
                     rc = CFII_ENOMEM;
                     goto out;
@@ -581,7 +583,8 @@ static cfii_status read_gspec(rd *r, yaml_node_t *n, const char *what, int lista
     cfii_status rc;
     free(g->list);
     *g = (gspec){.given = 1, .node = n};
-    if (n->type == YAML_SEQUENCE_NODE && listable) return get_numlist(r, n, what, &g->len, &g->list);
+    if (n->type == YAML_SEQUENCE_NODE && listable)
+        return get_numlist(r, n, what, &g->len, &g->list);
     if ((rc = get_num(r, n, what, &g->v))) return rc;
     return CFII_OK;
 }
@@ -592,8 +595,8 @@ static const char *const gain_keys[] = {"k",   "c",   "eps",      "gamma",   "si
 /* Reads the gain keys present in vals (in gain_keys order) over g. */
 static cfii_status read_gains(rd *r, yaml_node_t **vals, const char *where, gains *g)
 {
-    gspec *slots[] = {&g->k,   &g->c,   &g->eps,      &g->gamma,   &g->sigma, &g->h,
-                      &g->psi, &g->Psi, &g->vartheta, &g->gamma_N};
+    gspec *slots[] = {&g->k, &g->c,   &g->eps, &g->gamma,    &g->sigma,
+                      &g->h, &g->psi, &g->Psi, &g->vartheta, &g->gamma_N};
     for (int i = 0; gain_keys[i]; i++) {
         char w[256];
         snprintf(w, sizeof w, "%s.%s", where, gain_keys[i]);
@@ -605,8 +608,8 @@ static cfii_status read_gains(rd *r, yaml_node_t **vals, const char *where, gain
 
 static void gains_free(gains *g)
 {
-    gspec *slots[] = {&g->k,   &g->c,   &g->eps,      &g->gamma,   &g->sigma, &g->h,
-                      &g->psi, &g->Psi, &g->vartheta, &g->gamma_N};
+    gspec *slots[] = {&g->k, &g->c,   &g->eps, &g->gamma,    &g->sigma,
+                      &g->h, &g->psi, &g->Psi, &g->vartheta, &g->gamma_N};
     for (size_t i = 0; i < sizeof slots / sizeof *slots; i++)
         free(slots[i]->list);
 }
@@ -753,8 +756,10 @@ static cfii_status read_dist(rd *r, yaml_node_t *k, yaml_node_t *v, scn_dist *d)
     char w[256];
     snprintf(w, sizeof w, "disturbance '%s'", d->name);
     if (is_null(v) || v->type != YAML_MAPPING_NODE)
-        return err(r, is_null(v) ? k : v, "%s must be a mapping (linear: W, C, init, varpi; "
-                                          "general: states, output)", w);
+        return err(r, is_null(v) ? k : v,
+                   "%s must be a mapping (linear: W, C, init, varpi; "
+                   "general: states, output)",
+                   w);
     int linear = 0, general = 0;
     for (yaml_node_pair_t *p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
         const char *key = scalar(node_at(r, p->key));
@@ -771,7 +776,8 @@ static cfii_status read_dist(rd *r, yaml_node_t *k, yaml_node_t *v, scn_dist *d)
         if (!vals[1]) return err(r, v, "%s: missing required key 'C'", w);
         int len;
         if ((rc = get_numlist(r, vals[1], "C", &len, &d->C))) return rc;
-        if (len != d->r) return err(r, vals[1], "C has %d entries, but W is %dx%d", len, d->r, d->r);
+        if (len != d->r)
+            return err(r, vals[1], "C has %d entries, but W is %dx%d", len, d->r, d->r);
         if (vals[2]) {
             if ((rc = get_numlist(r, vals[2], "init", &len, &d->init))) return rc;
             if (len != d->r)
@@ -887,8 +893,8 @@ static cfii_status read_observer(rd *r, yaml_node_t *n, const char *where, scn_c
 static cfii_status read_channel(rd *r, yaml_node_t *n, const char *where, const gains *g,
                                 scn_channel *c, int i, int n1)
 {
-    static const char *const keys[] = {"state", "phi", "thhat0", "f", "disturbance",
-                                       "k",     "gamma", "sigma", NULL};
+    static const char *const keys[] = {"state", "phi",   "thhat0", "f", "disturbance",
+                                       "k",     "gamma", "sigma",  NULL};
     yaml_node_t *vals[8];
     cfii_status rc = get_map(r, n, where, keys, vals);
     if (rc) return rc;
@@ -900,8 +906,10 @@ static cfii_status read_channel(rd *r, yaml_node_t *n, const char *where, const 
         int len;
         if ((rc = get_numlist(r, vals[2], "thhat0", &len, &c->thhat0))) return rc;
         if (len != c->q)
-            return err(r, vals[2], "thhat0 has %d entries, but phi has %d (one estimate per "
-                                   "regressor entry)", len, c->q);
+            return err(r, vals[2],
+                       "thhat0 has %d entries, but phi has %d (one estimate per "
+                       "regressor entry)",
+                       len, c->q);
     } else if (c->q && !(c->thhat0 = calloc((size_t)c->q, sizeof *c->thhat0))) {
         return CFII_ENOMEM;
     }
@@ -927,8 +935,8 @@ static cfii_status read_subsystem(rd *r, yaml_node_t *n, size_t idx, const gains
 {
     /* The subsystem keys, then the gain keys (same order as gain_keys). */
     static const char *const keys[] = {
-        "name", "input", "yr",  "yr_dot",   "channels", "chihat0", "k",     "c",
-        "eps",  "gamma", "sigma", "h",      "psi",      "Psi",     "vartheta", "gamma_N", NULL};
+        "name",  "input", "yr", "yr_dot", "channels", "chihat0",  "k",       "c", "eps",
+        "gamma", "sigma", "h",  "psi",    "Psi",      "vartheta", "gamma_N", NULL};
     scn_scenario *s = r->s;
     scn_subsystem *sub = &s->subs[idx];
     yaml_node_t *vals[16];
@@ -965,7 +973,8 @@ static cfii_status read_subsystem(rd *r, yaml_node_t *n, size_t idx, const gains
     if (!vals[4]) return err(r, n, "%s: missing required key 'channels'", where);
     size_t nch = 0;
     if ((rc = get_seq(r, vals[4], "channels", &nch))) return rc;
-    if (nch == 0 || nch > 1000) return err(r, vals[4], "%s: channels must list 1 to 1000 channels", where);
+    if (nch == 0 || nch > 1000)
+        return err(r, vals[4], "%s: channels must list 1 to 1000 channels", where);
     sub->n = (int)nch;
     if (vals[5] && (rc = get_num(r, vals[5], "chihat0", &sub->chihat0))) return rc;
 
@@ -1022,7 +1031,7 @@ static cfii_status read_subsystem(rd *r, yaml_node_t *n, size_t idx, const gains
 
 static cfii_status read_controller(rd *r, yaml_node_t *n)
 {
-    static const char *const keys[] = {"adaptation", "last_step", "tau", "tau_alpha",
+    static const char *const keys[] = {"adaptation", "last_step",  "tau", "tau_alpha",
                                        "defaults",   "subsystems", NULL};
     static const char *const adapt[] = {"ii", "lyapunov", NULL};
     static const char *const last[] = {"bounding", "nussbaum", NULL};
@@ -1067,10 +1076,10 @@ static cfii_status read_controller(rd *r, yaml_node_t *n)
         int driven = 0;
         for (size_t i = 0; i < s->nsub; i++)
             driven |= s->subs[i].input == (int)j;
-        if (!driven &&
-            (rc = cfii_warn(&s->warnings, "%s: warning: input '%s' is driven by no subsystem; it "
-                                          "stays 0",
-                            s->path, s->inputs[j].name)))
+        if (!driven && (rc = cfii_warn(&s->warnings,
+                                       "%s: warning: input '%s' is driven by no subsystem; it "
+                                       "stays 0",
+                                       s->path, s->inputs[j].name)))
             return rc;
     }
     return CFII_OK;
@@ -1100,9 +1109,10 @@ static cfii_status read_time(rd *r, yaml_node_t *n)
 
 static cfii_status read_solver(rd *r, yaml_node_t *n)
 {
-    static const char *const keys[] = {"rtol",         "atol",     "atol_v",           "max_steps",
-                                       "initial_step", "max_step", "max_order",        "nonlin_conv_coef",
-                                       "max_nonlin_iters", "jacobian", "newton", NULL};
+    static const char *const keys[] = {
+        "rtol",     "atol",      "atol_v",           "max_steps",        "initial_step",
+        "max_step", "max_order", "nonlin_conv_coef", "max_nonlin_iters", "jacobian",
+        "newton",   NULL};
     static const char *const jacs[] = {"hybrid", "dq", NULL};
     static const char *const newtons[] = {"projected", "stock", NULL};
     scn_solver *o = &r->s->solver;
@@ -1116,7 +1126,8 @@ static cfii_status read_solver(rd *r, yaml_node_t *n)
             if ((rc = get_num(r, vals[i], dn[i], dbl[i]))) return rc;
             if ((rc = check_pos(r, vals[i], dn[i], *dbl[i]))) return rc;
         }
-    if (vals[0] && o->rtol > 0.1) return err(r, vals[0], "solver.rtol %g is too loose (> 0.1)", o->rtol);
+    if (vals[0] && o->rtol > 0.1)
+        return err(r, vals[0], "solver.rtol %g is too loose (> 0.1)", o->rtol);
     if (vals[0] && o->rtol < 1e-14)
         return err(r, vals[0], "solver.rtol %g is below what double precision resolves", o->rtol);
     if (vals[3] && (rc = get_long(r, vals[3], "solver.max_steps", 1, &o->max_steps))) return rc;
@@ -1216,8 +1227,9 @@ static cfii_status read_expect(rd *r, yaml_node_t *n)
                        e->after);
         if (e->after > s->tend || e->before < s->t0) {
             e->skip = 1;
-            if ((rc = warn(r, it, "%s: its window [%g, %g] lies outside the run [%g, %g]; it is "
-                                  "not checked",
+            if ((rc = warn(r, it,
+                           "%s: its window [%g, %g] lies outside the run [%g, %g]; it is "
+                           "not checked",
                            w, e->after, e->before, s->t0, s->tend)))
                 return rc;
         }
@@ -1227,9 +1239,9 @@ static cfii_status read_expect(rd *r, yaml_node_t *n)
 
 static cfii_status read_root(rd *r, yaml_node_t *root)
 {
-    static const char *const keys[] = {"name",       "description", "parameters", "plant",
-                                       "disturbances", "controller", "time",       "solver",
-                                       "output",     "expect",      NULL};
+    static const char *const keys[] = {"name",         "description", "parameters", "plant",
+                                       "disturbances", "controller",  "time",       "solver",
+                                       "output",       "expect",      NULL};
     yaml_node_t *vals[10];
     cfii_status rc = get_map(r, root, "the scenario", keys, vals);
     if (rc) return rc;
@@ -1411,8 +1423,8 @@ cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scen
         } else {
             cfii_msgf(msg, "%s:%zu:%zu: YAML syntax error: %s%s%s", path,
                       parser.problem_mark.line + 1, parser.problem_mark.column + 1,
-                      parser.problem ? parser.problem : "malformed",
-                      parser.context ? " " : "", parser.context ? parser.context : "");
+                      parser.problem ? parser.problem : "malformed", parser.context ? " " : "",
+                      parser.context ? parser.context : "");
         }
         goto out;
     }
@@ -1425,8 +1437,8 @@ cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scen
     {
         yaml_document_t next;
         if (!yaml_parser_load(&parser, &next)) {
-            cfii_msgf(msg, "%s:%zu:%zu: YAML syntax error: %s", path,
-                      parser.problem_mark.line + 1, parser.problem_mark.column + 1,
+            cfii_msgf(msg, "%s:%zu:%zu: YAML syntax error: %s", path, parser.problem_mark.line + 1,
+                      parser.problem_mark.column + 1,
                       parser.problem ? parser.problem : "malformed");
             goto out;
         }

@@ -73,10 +73,10 @@ START_TEST(initial_state_section5)
     struct {
         const char *name;
         double v;
-    } want[] = {{"x11", 1},        {"x12", -0.5},       {"d1.eta2", 2},     {"s1.v", 0},
-                {"s1.chihat", 0},  {"s1.zf1", 1},       {"s1.zf2", -0.5},   {"s1.zf3", 0},
-                {"s1.xi1", 0},     {"s1.af1", 0},       {"s1.phif1_1", 1},  {"s1.thhat1_1", 0},
-                {"s1.etahf2_1", 0}, {"s2.zf1", -1},     {"s2.phif2_1", -1}, {"s2.etahf1_2", 0}};
+    } want[] = {{"x11", 1},         {"x12", -0.5},  {"d1.eta2", 2},     {"s1.v", 0},
+                {"s1.chihat", 0},   {"s1.zf1", 1},  {"s1.zf2", -0.5},   {"s1.zf3", 0},
+                {"s1.xi1", 0},      {"s1.af1", 0},  {"s1.phif1_1", 1},  {"s1.thhat1_1", 0},
+                {"s1.etahf2_1", 0}, {"s2.zf1", -1}, {"s2.phif2_1", -1}, {"s2.etahf1_2", 0}};
     for (size_t i = 0; i < sizeof want / sizeof *want; i++) {
         long k = state_index(m, want[i].name);
         ck_assert_msg(k >= 0, "no state %s", want[i].name);
@@ -107,7 +107,8 @@ static void jacobian_at(const char *path, char *const *sets, size_t nsets, unsig
     srand(seed);
     for (int trial = 0; trial < 5; trial++) {
         for (size_t i = 0; i < n; i++)
-            yp[i] = y[i] * (1 + 0.2 * (rand() / (double)RAND_MAX - 0.5)) + 0.05 * (rand() / (double)RAND_MAX - 0.5);
+            yp[i] = y[i] * (1 + 0.2 * (rand() / (double)RAND_MAX - 0.5)) +
+                    0.05 * (rand() / (double)RAND_MAX - 0.5);
         double t = 0.3 * trial;
         ck_assert_int_eq(cl_rhs(m, t, yp, fy), 0);
         for (size_t i = 0; i < n; i++)
@@ -140,8 +141,9 @@ static void jacobian_at(const char *path, char *const *sets, size_t nsets, unsig
         /* Forward differences with CVODE's increments carry a rounding error of
          * about sqrt(machine epsilon) relative to the column: allow 2e-3. */
         if (trial == 0) printf("jacobian %s: largest relative difference %.3g\n", path, worst);
-        ck_assert_msg(worst < 2e-3, "%s trial %d: Jacobian differs by %g (relative) at d %s' / d %s",
-                      path, trial, worst, ni, nk);
+        ck_assert_msg(worst < 2e-3,
+                      "%s trial %d: Jacobian differs by %g (relative) at d %s' / d %s", path, trial,
+                      worst, ni, nk);
     }
     free(y), free(fy), free(ewt), free(J), free(tmp), free(yp), free(fp), free(fm);
     cl_free(m);

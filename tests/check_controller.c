@@ -101,8 +101,8 @@ START_TEST(section3_by_hand)
                             phifd,
                             thd};
     for (int i = 0; i < 9; i++)
-        ck_assert_msg(fabs(yd[i] - want[i]) <= 1e-12 * (1 + fabs(want[i])), "component %d: %.17g vs %.17g",
-                      i, yd[i], want[i]);
+        ck_assert_msg(fabs(yd[i] - want[i]) <= 1e-12 * (1 + fabs(want[i])),
+                      "component %d: %.17g vs %.17g", i, yd[i], want[i]);
     ck_assert_double_eq_tol(W.est[0], est, 1e-15);
     ck_assert_double_eq_tol(W.wbar, wbar, 1e-9);
     teardown();

@@ -55,11 +55,14 @@ START_TEST(bad_catalogue)
         while (fgets(line, sizeof line, f) && line[0] == '#') {
             line[strcspn(line, "\n")] = 0;
             sscanf(line, "# expect-status: %d", &want_status);
-            if (!strncmp(line, "# expect-message: ", 18)) snprintf(want_msg, sizeof want_msg, "%s", line + 18);
-            if (!strncmp(line, "# expect-at: ", 13)) snprintf(want_at, sizeof want_at, "%s", line + 13);
+            if (!strncmp(line, "# expect-message: ", 18))
+                snprintf(want_msg, sizeof want_msg, "%s", line + 18);
+            if (!strncmp(line, "# expect-at: ", 13))
+                snprintf(want_at, sizeof want_at, "%s", line + 13);
         }
         fclose(f);
-        ck_assert_msg(want_status >= 0 && want_msg[0] && want_at[0], "%s: header incomplete", names[i]);
+        ck_assert_msg(want_status >= 0 && want_msg[0] && want_at[0], "%s: header incomplete",
+                      names[i]);
         cfii_msg m = {{0}};
         cfii_status st = check_file(path, NULL, 0, &m);
         char loc[4200];
@@ -67,11 +70,12 @@ START_TEST(bad_catalogue)
             snprintf(loc, sizeof loc, "%s:%s: ", path, want_at);
         else
             snprintf(loc, sizeof loc, "%s: ", path);
-        int ok = (int)st == want_status && strstr(m.text, want_msg) && !strncmp(m.text, loc, strlen(loc));
+        int ok = (int)st == want_status && strstr(m.text, want_msg) &&
+                 !strncmp(m.text, loc, strlen(loc));
         if (!ok) {
             failures++;
-            printf("%s: status %d (want %d), message: %s\n  want: %s%s\n", names[i], st, want_status,
-                   m.text, loc, want_msg);
+            printf("%s: status %d (want %d), message: %s\n  want: %s%s\n", names[i], st,
+                   want_status, m.text, loc, want_msg);
         }
         free(names[i]);
     }
@@ -93,7 +97,8 @@ START_TEST(set_parsing)
     char **parts = NULL, *value = NULL;
     size_t n = 0;
     cfii_msg m;
-    ck_assert_int_eq(scn_parse_set("controller.subsystems.1.eps=2.5", &parts, &n, &value, &m), CFII_OK);
+    ck_assert_int_eq(scn_parse_set("controller.subsystems.1.eps=2.5", &parts, &n, &value, &m),
+                     CFII_OK);
     ck_assert_uint_eq(n, 4);
     ck_assert_str_eq(parts[0], "controller");
     ck_assert_str_eq(parts[2], "1");
@@ -119,12 +124,12 @@ END_TEST
 
 START_TEST(set_application)
 {
-    char *sets[] = {"controller.tau=0.5",                /* replaces a scalar */
-                    "solver.rtol=1e-8",                  /* adds a section */
-                    "controller.subsystems.0.eps=2",     /* list index */
-                    "controller.adaptation=lyapunov",    /* adds a key */
-                    "disturbances.d1.init.1=0.25",       /* item of a number list */
-                    "controller.defaults.k=2*a+1"};      /* typed as the key: an expression */
+    char *sets[] = {"controller.tau=0.5",             /* replaces a scalar */
+                    "solver.rtol=1e-8",               /* adds a section */
+                    "controller.subsystems.0.eps=2",  /* list index */
+                    "controller.adaptation=lyapunov", /* adds a key */
+                    "disturbances.d1.init.1=0.25",    /* item of a number list */
+                    "controller.defaults.k=2*a+1"};   /* typed as the key: an expression */
     scn_scenario *s = NULL;
     cfii_msg m;
     ck_assert_int_eq(scn_load(src_path("tests/data/minimal.yaml"), sets, 6, &s, &m), CFII_OK);
@@ -155,7 +160,8 @@ START_TEST(set_errors_point_at_the_override)
     for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
         cfii_msg m = {{0}};
         char *sets[] = {cases[i].set};
-        ck_assert_int_eq(check_file(src_path("tests/data/minimal.yaml"), sets, 1, &m), CFII_ESCENARIO);
+        ck_assert_int_eq(check_file(src_path("tests/data/minimal.yaml"), sets, 1, &m),
+                         CFII_ESCENARIO);
         ck_assert_msg(strstr(m.text, cases[i].msg), "%s: %s", cases[i].set, m.text);
     }
 }
@@ -163,7 +169,8 @@ END_TEST
 
 START_TEST(hurwitz_warnings)
 {
-    char *sets[] = {"controller.defaults.c=-1", "controller.subsystems.0.channels.1.disturbance.Gamma.0=-3"};
+    char *sets[] = {"controller.defaults.c=-1",
+                    "controller.subsystems.0.channels.1.disturbance.Gamma.0=-3"};
     scn_scenario *s = NULL;
     cfii_msg m;
     ck_assert_int_eq(scn_load(src_path("tests/data/minimal.yaml"), sets, 2, &s, &m), CFII_OK);

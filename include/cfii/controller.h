@@ -14,8 +14,8 @@ typedef enum ctl_adaptation { CTL_II, CTL_LYAPUNOV } ctl_adaptation;
 typedef enum ctl_last_step { CTL_BOUNDING, CTL_NUSSBAUM } ctl_last_step;
 
 typedef struct ctl_channel {
-    int q;          /* regressor length */
-    int r;          /* observer order (0: no disturbance model) */
+    int q; /* regressor length */
+    int r; /* observer order (0: no disturbance model) */
     double k, gamma, sigma;
     double *W, *C, *Gamma; /* r*r row-major, r, r */
 } ctl_channel;
@@ -49,15 +49,15 @@ typedef struct ctl_in {
 
 /* Intermediate values of the last evaluation (for output and the Jacobian). */
 typedef struct ctl_work {
-    double *z;    /* n+1 errors (7) */
-    double *zfd;  /* n+1 filtered error rates */
+    double *z;   /* n+1 errors (7) */
+    double *zfd; /* n+1 filtered error rates */
     double *phifd;
     double *est;  /* nq: thhat + beta */
     double *estd; /* nq */
     double *dhat; /* n (0 without a model) */
     double *alpha;
-    double *afd;  /* n */
-    double *eta;  /* scratch: r of the largest observer */
+    double *afd; /* n */
+    double *eta; /* scratch: r of the largest observer */
     double g, chi, wbar, w;
     double z_rest, wbar_rest; /* the parts of z_{n+1} and wbar that do not depend on v */
 } ctl_work;

@@ -50,10 +50,10 @@ typedef struct scn_dist {
     char *name;
     scn_loc loc;
     scn_dist_kind kind;
-    int r;         /* exosystem order */
-    double *init;  /* r */
-    double *W;     /* linear: r x r, row-major */
-    double *C;     /* linear: r (d = C eta) */
+    int r;           /* exosystem order */
+    double *init;    /* r */
+    double *W;       /* linear: r x r, row-major */
+    double *C;       /* linear: r (d = C eta) */
     scn_expr *varpi; /* linear: r modelling-error components */
     char **snames;   /* general: r state names */
     scn_expr *rates; /* general: r */
@@ -63,12 +63,12 @@ typedef struct scn_dist {
 /* One backstepping channel x_{j,i} of a subsystem. */
 typedef struct scn_channel {
     scn_loc loc;
-    scn_expr state; /* the measured x_{j,i} */
-    int q;          /* regressor length (0: none) */
-    scn_expr *phi;  /* q */
-    double *thhat0; /* q */
-    scn_expr f;     /* known term; src NULL means 0 */
-    int r;          /* observer model order (0: no disturbance model) */
+    scn_expr state;                 /* the measured x_{j,i} */
+    int q;                          /* regressor length (0: none) */
+    scn_expr *phi;                  /* q */
+    double *thhat0;                 /* q */
+    scn_expr f;                     /* known term; src NULL means 0 */
+    int r;                          /* observer model order (0: no disturbance model) */
     double *W, *C, *Gamma, *etahf0; /* r*r, r, r, r */
     double k, gamma, sigma;
 } scn_channel;

@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Configures and builds cfii into build/ (installing dependencies if missing).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup-debian.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake --build build -j"$(nproc)"
