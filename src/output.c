@@ -276,6 +276,20 @@ static void json_num(FILE *f, double x)
         fputs("null", f);
 }
 
+/* Writes `<sep>"key": "text"`. */
+static void json_ks(FILE *f, const char *sep, const char *key, const char *text)
+{
+    fprintf(f, "%s\"%s\": ", sep, key);
+    json_str(f, text);
+}
+
+/* Writes `<sep>"key": x`. */
+static void json_kv(FILE *f, const char *sep, const char *key, double x)
+{
+    fprintf(f, "%s\"%s\": ", sep, key);
+    json_num(f, x);
+}
+
 cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta, cfii_msg *msg)
 {
     const scn_scenario *s = r->s;
@@ -287,12 +301,9 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
         free(tmp);
         return CFII_EIO;
     }
-    fprintf(f, "{\n  \"cfii_version\": ");
-    json_str(f, meta->version);
-    fprintf(f, ",\n  \"sundials_version\": ");
-    json_str(f, integ_sundials_version());
-    fprintf(f, ",\n  \"scenario\": ");
-    json_str(f, s->path);
+    json_ks(f, "{\n  ", "cfii_version", meta->version);
+    json_ks(f, ",\n  ", "sundials_version", integ_sundials_version());
+    json_ks(f, ",\n  ", "scenario", s->path);
     fprintf(f, ",\n  \"scenario_sha256\": \"%s\",\n  \"overrides\": [", s->sha256);
     for (size_t i = 0; i < s->nsets; i++) {
         fputs(i ? ", " : "", f);
@@ -301,39 +312,27 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
     fprintf(f, "],\n  \"status\": ");
     json_str(f, meta->status);
     if (meta->message) {
-        fprintf(f, ",\n  \"message\": ");
-        json_str(f, meta->message);
+        json_ks(f, ",\n  ", "message", meta->message);
     }
-    fprintf(f, ",\n  \"t_start\": ");
-    json_num(f, s->t0);
-    fprintf(f, ",\n  \"t_end\": ");
-    json_num(f, s->tend);
-    fprintf(f, ",\n  \"t_reached\": ");
-    json_num(f, r->nrows ? r->t_last : s->t0);
+    json_kv(f, ",\n  ", "t_start", s->t0);
+    json_kv(f, ",\n  ", "t_end", s->tend);
+    json_kv(f, ",\n  ", "t_reached", r->nrows ? r->t_last : s->t0);
     fprintf(f, ",\n  \"rows\": %ld,\n  \"settle_time\": ", r->nrows);
     json_num(f, r->settle);
-    fprintf(f, ",\n  \"wall_time_s\": ");
-    json_num(f, meta->wall_time);
+    json_kv(f, ",\n  ", "wall_time_s", meta->wall_time);
     fprintf(f, ",\n  \"subsystems\": {");
     for (size_t j = 0; j < s->nsub; j++) {
         const metrics *mt = &r->met[j];
         double span = r->t_last - r->settle;
         fprintf(f, "%s\n    ", j ? "," : "");
         json_str(f, r->info[j].name);
-        fprintf(f, ": {\"max_abs_e\": ");
-        json_num(f, mt->max_e);
-        fprintf(f, ", \"max_abs_e_after_settle\": ");
-        json_num(f, mt->max_e_settle);
-        fprintf(f, ", \"iae\": ");
-        json_num(f, mt->iae);
-        fprintf(f, ", \"ise\": ");
-        json_num(f, mt->ise);
-        fprintf(f, ", \"rms_e_after_settle\": ");
-        json_num(f, span > 0 ? sqrt(mt->ise_settle / span) : NAN);
-        fprintf(f, ", \"time_saturated\": ");
-        json_num(f, mt->sat_time);
-        fprintf(f, ", \"control_energy\": ");
-        json_num(f, mt->energy);
+        json_kv(f, ": {", "max_abs_e", mt->max_e);
+        json_kv(f, ", ", "max_abs_e_after_settle", mt->max_e_settle);
+        json_kv(f, ", ", "iae", mt->iae);
+        json_kv(f, ", ", "ise", mt->ise);
+        json_kv(f, ", ", "rms_e_after_settle", span > 0 ? sqrt(mt->ise_settle / span) : NAN);
+        json_kv(f, ", ", "time_saturated", mt->sat_time);
+        json_kv(f, ", ", "control_energy", mt->energy);
         fputc('}', f);
     }
     fprintf(f, "\n  },\n  \"expect\": [");
@@ -342,16 +341,11 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
         const bound *b = &r->bounds[i];
         fprintf(f, "%s\n    {\"signal\": ", i ? "," : "");
         json_str(f, x->signal);
-        fprintf(f, ", \"after\": ");
-        json_num(f, x->after);
-        fprintf(f, ", \"before\": ");
-        json_num(f, x->before);
-        fprintf(f, ", \"max_abs\": ");
-        json_num(f, x->max_abs);
-        fprintf(f, ", \"observed\": ");
-        json_num(f, b->seen ? b->worst : NAN);
-        fprintf(f, ", \"at\": ");
-        json_num(f, b->seen ? b->at : NAN);
+        json_kv(f, ", ", "after", x->after);
+        json_kv(f, ", ", "before", x->before);
+        json_kv(f, ", ", "max_abs", x->max_abs);
+        json_kv(f, ", ", "observed", b->seen ? b->worst : NAN);
+        json_kv(f, ", ", "at", b->seen ? b->at : NAN);
         fprintf(f, ", \"pass\": %s}",
                 x->skip                             ? "null"
                 : b->seen && b->worst <= x->max_abs ? "true"
