@@ -9,6 +9,9 @@
  * state. The Jacobian uses difference quotients for the smooth part and the
  * exact derivative of the last-step law (39) (or the Nussbaum law, section 4)
  * by the chain rule through z_{n+1}, wbar and chihat, which are smooth.
+ * Named signals are evaluated after the plant's inputs and disturbances, in
+ * dependency order. With an input-inertia matrix M the last channels of all
+ * subsystems are coupled as in controller.md section 6.
  */
 #include "cfii/closedloop.h"
 
@@ -21,7 +24,7 @@
 #include "cfii/controller.h"
 #include "cfii/expr.h"
 
-#define CTL_VISIBLE (EXPR_TIME | EXPR_PARAM | EXPR_STATE | EXPR_INPUT)
+#define CTL_VISIBLE (EXPR_TIME | EXPR_PARAM | EXPR_STATE | EXPR_INPUT | EXPR_SIGNAL)
 
 typedef struct cl_dist {
     const scn_dist *sc;
@@ -38,7 +41,8 @@ typedef struct cl_subsys {
     ctl_work work;
     expr *yr, *yrd, **meas, **phi, **f;
     double *x, *phiv, *fv; /* ctl_in arrays */
-    double yrv, yrdv, e;   /* for the columns */
+    ctl_in in;
+    double yrv, yrdv, e; /* for the columns */
     double *thhat0, *etahf0;
 } cl_subsys;
 
@@ -53,7 +57,10 @@ struct cl_model {
     size_t ny, nx, nd; /* total, plant states, exosystem states */
     expr_symtab *st;
     double t;
-    double *xv, *uv, *dv, *dsv;
+    double *xv, *uv, *dv, *dsv, *sv; /* bound values; sv: the signals */
+    expr **sig_order;                /* the signals' expressions in dependency order */
+    double **sig_ptr;                /* and where each value goes */
+    double *cp;                      /* 6 x nsub scratch of the inertia coupling */
     expr **rate;
     cl_dist *dists;
     cl_subsys *subs;
@@ -94,6 +101,8 @@ static void eval_env(cl_model *m, double t, const double *y)
             m->dv[i] = expr_eval(d->output);
         }
     }
+    for (size_t i = 0; i < s->nsignal; i++)
+        *m->sig_ptr[i] = expr_eval(m->sig_order[i]);
 }
 
 /* Evaluates a subsystem's reference, measurements, regressors and known terms. */
@@ -124,6 +133,55 @@ static int check_finite(cl_model *m, double t, const double *v, int deriv)
     return 0;
 }
 
+/* out = M x for the m x m row-major M. */
+static void matvec(const double *M, const double *x, double *out, size_t m)
+{
+    for (size_t j = 0; j < m; j++) {
+        double acc = 0;
+        for (size_t k = 0; k < m; k++)
+            acc += M[j * m + k] * x[k];
+        out[j] = acc;
+    }
+}
+
+/* The controllers of all subsystems with their last channels coupled by the
+ * input-inertia matrix M (controller.md section 6), in the four phases of
+ * controller.h. */
+static void coupled_rhs(cl_model *m, const double *y, double *ydot)
+{
+    const scn_scenario *s = m->s;
+    const size_t ns = s->nsub;
+    double *p = m->cp, *pd = p + ns, *mex = pd + ns, *ma = mex + ns, *q = ma + ns;
+    double *tmp = q + ns;
+    for (size_t j = 0; j < ns; j++) {
+        cl_subsys *b = &m->subs[j];
+        eval_sub_inputs(b, &b->in);
+        ctl_rhs_errors(&b->ctl, &b->work, &b->in, y + b->off);
+        tmp[j] = y[b->off + (size_t)(b->ctl.L.zf + b->ctl.n - 1)];
+    }
+    matvec(s->inertia, tmp, p, ns);
+    for (size_t j = 0; j < ns; j++)
+        tmp[j] = m->subs[j].work.zfd[m->subs[j].ctl.n - 1];
+    matvec(s->inertia, tmp, pd, ns);
+    for (size_t j = 0; j < ns; j++) {
+        cl_subsys *b = &m->subs[j];
+        ctl_rhs_steps(&b->ctl, &b->work, &b->in, y + b->off, ydot + b->off, p[j], pd[j]);
+        tmp[j] = b->work.ex_n;
+    }
+    matvec(s->inertia, tmp, mex, ns);
+    for (size_t j = 0; j < ns; j++)
+        tmp[j] = m->subs[j].work.a_prev;
+    matvec(s->inertia, tmp, ma, ns);
+    for (size_t j = 0; j < ns; j++) {
+        cl_subsys *b = &m->subs[j];
+        ctl_rhs_last(&b->ctl, &b->work, &b->in, y + b->off, ydot + b->off, mex[j], ma[j]);
+        tmp[j] = b->work.r_n;
+    }
+    matvec(s->inertia_inv, tmp, q, ns);
+    for (size_t j = 0; j < ns; j++)
+        ctl_rhs_finish(&m->subs[j].ctl, &m->subs[j].work, ydot + m->subs[j].off, q[j]);
+}
+
 int cl_rhs(cl_model *m, double t, const double *y, double *ydot)
 {
     const scn_scenario *s = m->s;
@@ -148,12 +206,14 @@ int cl_rhs(cl_model *m, double t, const double *y, double *ydot)
                 dd[a] = expr_eval(d->rates[a]);
         }
     }
-    for (size_t j = 0; j < s->nsub; j++) {
-        cl_subsys *b = &m->subs[j];
-        ctl_in in;
-        eval_sub_inputs(b, &in);
-        ctl_rhs(&b->ctl, &b->work, &in, y + b->off, ydot + b->off);
-    }
+    if (s->inertia)
+        coupled_rhs(m, y, ydot);
+    else
+        for (size_t j = 0; j < s->nsub; j++) {
+            cl_subsys *b = &m->subs[j];
+            eval_sub_inputs(b, &b->in);
+            ctl_rhs(&b->ctl, &b->work, &b->in, y + b->off, ydot + b->off);
+        }
     return check_finite(m, t, ydot, 1);
 }
 
@@ -375,6 +435,85 @@ static cfii_status add_col(cl_model *m, size_t *cap, const double *ptr, size_t y
     return CFII_OK;
 }
 
+/* Binds and compiles the named signals, orders them by their dependencies
+ * (rejecting cycles), and marks those that use the true disturbances, which
+ * the controller may not see. */
+static cfii_status build_signals(cl_model *m, cfii_msg *msg)
+{
+    const scn_scenario *s = m->s;
+    const size_t n = s->nsignal;
+    cfii_status rc;
+    if (!n) return CFII_OK;
+    for (size_t i = 0; i < n; i++)
+        if ((rc = bind(m, s->signals[i].name, &m->sv[i], EXPR_SIGNAL, s->signals[i].loc, msg)))
+            return rc;
+    expr **e = calloc(n, sizeof *e);
+    int *state = calloc(n, sizeof *state); /* 0 new, 1 on the stack, 2 placed */
+    size_t *stack = calloc(n, sizeof *stack), *next = calloc(n, sizeof *next), placed = 0;
+    int *truth = calloc(n, sizeof *truth);
+    rc = CFII_ENOMEM;
+    if (!e || !state || !stack || !next || !truth) goto out;
+    for (size_t i = 0; i < n; i++)
+        if ((rc = compile(m, &s->signals[i].expr, EXPR_ALL, &e[i], msg))) goto out;
+    /* Depth-first topological order over the signals each signal uses. */
+    for (size_t root = 0; root < n; root++) {
+        if (state[root]) continue;
+        size_t sp = 0;
+        stack[sp++] = root;
+        state[root] = 1;
+        while (sp) {
+            size_t u = stack[sp - 1];
+            const expr *eu = e[u];
+            if (next[u] < (size_t)expr_nvars(eu)) {
+                unsigned cls = 0;
+                double *ptr = expr_symtab_lookup(m->st, expr_var_name(eu, (int)next[u]++), &cls);
+                if (cls & (EXPR_DIST | EXPR_DSTATE)) truth[u] = 1;
+                if (!(cls & (EXPR_SIGNAL | EXPR_TSIGNAL))) continue;
+                size_t v = (size_t)(ptr - m->sv);
+                if (state[v] == 1) {
+                    char where[1200];
+                    scn_where(s, s->signals[u].loc, where, sizeof where);
+                    cfii_msgf(msg,
+                              "%s: signal '%s' uses '%s', which depends on '%s': signals cannot "
+                              "form a cycle",
+                              where, s->signals[u].name, s->signals[v].name, s->signals[u].name);
+                    rc = CFII_ESCENARIO;
+                    goto out;
+                }
+                if (!state[v]) {
+                    state[v] = 1;
+                    stack[sp++] = v;
+                }
+                continue;
+            }
+            /* Every signal u uses is placed: u follows, and is truth-only if
+             * any of them is. */
+            for (int k = 0; k < expr_nvars(eu); k++) {
+                unsigned cls = 0;
+                double *ptr = expr_symtab_lookup(m->st, expr_var_name(eu, k), &cls);
+                if (cls & (EXPR_SIGNAL | EXPR_TSIGNAL)) truth[u] |= truth[ptr - m->sv];
+            }
+            state[u] = 2;
+            m->sig_order[placed] = e[u];
+            m->sig_ptr[placed++] = &m->sv[u];
+            e[u] = NULL;
+            sp--;
+        }
+    }
+    for (size_t i = 0; i < n; i++)
+        if (truth[i]) expr_symtab_set_class(m->st, s->signals[i].name, EXPR_TSIGNAL);
+    rc = CFII_OK;
+out:
+    for (size_t i = 0; e && i < n; i++)
+        expr_free(e[i]);
+    free(e);
+    free(state);
+    free(stack);
+    free(next);
+    free(truth);
+    return rc;
+}
+
 static cfii_status build_sub(cl_model *m, size_t j, cfii_msg *msg)
 {
     const scn_scenario *s = m->s;
@@ -462,6 +601,8 @@ static cfii_status build_columns(cl_model *m)
         if ((rc = add_col(m, &cap, &m->xv[i], 0, "%s", s->states[i].name))) return rc;
     for (size_t i = 0; i < s->ndist; i++)
         if ((rc = add_col(m, &cap, &m->dv[i], 0, "%s", s->dists[i].name))) return rc;
+    for (size_t i = 0; i < s->nsignal; i++)
+        if ((rc = add_col(m, &cap, &m->sv[i], 0, "%s", s->signals[i].name))) return rc;
     for (size_t j = 0; j < s->nsub; j++) {
         cl_subsys *b = &m->subs[j];
         const char *nm = b->sc->name;
@@ -506,8 +647,12 @@ cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg)
     m->subs = calloc(s->nsub, sizeof *m->subs);
     m->input_sub = calloc(s->ninput + 1, sizeof *m->input_sub);
     m->jz = calloc(5 * s->nsub, sizeof *m->jz);
+    m->cp = calloc(6 * s->nsub, sizeof *m->cp);
+    m->sv = calloc(s->nsignal + 1, sizeof *m->sv);
+    m->sig_order = calloc(s->nsignal + 1, sizeof *m->sig_order);
+    m->sig_ptr = calloc(s->nsignal + 1, sizeof *m->sig_ptr);
     if (!m->xv || !m->uv || !m->dv || !m->dsv || !m->rate || !m->dists || !m->subs ||
-        !m->input_sub || !m->jz)
+        !m->input_sub || !m->jz || !m->cp || !m->sv || !m->sig_order || !m->sig_ptr)
         goto out;
     m->jwb = m->jz + s->nsub;
     m->jdz = m->jwb + s->nsub;
@@ -540,6 +685,8 @@ cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg)
                 goto out;
         off += (size_t)d->r;
     }
+
+    if ((rc = build_signals(m, msg))) goto out;
 
     /* Expressions of the plant and exosystems. */
     for (size_t i = 0; i < m->nx; i++)
@@ -661,6 +808,12 @@ void cl_free(cl_model *m)
     for (size_t i = 0; m->rate && i < m->nx; i++)
         expr_free(m->rate[i]);
     free(m->rate);
+    for (size_t i = 0; m->sig_order && i < s->nsignal; i++)
+        expr_free(m->sig_order[i]);
+    free(m->sig_order);
+    free(m->sig_ptr);
+    free(m->sv);
+    free(m->cp);
     free(m->input_sub);
     free(m->jz);
     free(m->xv);

@@ -8,7 +8,10 @@
  *     the inverse filter and virtual controls (24)/(36), the auxiliary system
  *     (8) and the bounding last step (39) with the actuator filter (5);
  *   section 4: the Lyapunov adaptation and the Nussbaum last step;
- *   section 5: initial conditions.
+ *   section 5: initial conditions;
+ *   section 6: the right-hand side split in four phases, so that the closed
+ *     loop can couple the last channels of all subsystems through the
+ *     input-inertia matrix M between them (ctl_rhs runs them with M = I).
  */
 #include "cfii/controller.h"
 
@@ -128,45 +131,51 @@ static double last_w(const ctl_sub *s, double z, double wbar, double chihat)
     return -a * az / sqrt(az * az + s->vartheta * s->vartheta);
 }
 
-void ctl_rhs(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y, double *ydot)
+void ctl_rhs_errors(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y)
 {
     const ctl_layout *L = &s->L;
     const int n = s->n;
-    const double *xi = y + L->xi, *zf = y + L->zf, *af = y + L->af;
-    const double *phif = y + L->phif, *thhat = y + L->thhat, *etahf = y + L->etahf;
-    double *xid = ydot + L->xi, *zfd = w->zfd, *thd = ydot + L->thhat, *ethd = ydot + L->etahf;
-    const double v = y[L->v], chihat = y[L->chihat];
-
+    const double *xi = y + L->xi, *zf = y + L->zf, *af = y + L->af, *phif = y + L->phif;
     /* 1-2. saturation model and errors (7). */
-    w->g = ctl_g(s->uM, v, &w->chi);
+    w->g = ctl_g(s->uM, y[L->v], &w->chi);
     w->z[0] = in->x[0] - in->yr - xi[0];
     for (int i = 1; i < n; i++)
         w->z[i] = in->x[i] - af[i - 1] - xi[i];
     w->z_rest = -af[n - 1] - xi[n];
     w->z[n] = w->g + w->z_rest;
-
     /* 3. command filters (6). */
     for (int i = 0; i <= n; i++)
-        zfd[i] = (w->z[i] - zf[i]) / s->tau;
+        w->zfd[i] = (w->z[i] - zf[i]) / s->tau;
     for (int k = 0; k < s->nq; k++)
         w->phifd[k] = (in->phi[k] - phif[k]) / s->tau;
+}
 
-    /* 4. steps 1..n. */
+void ctl_rhs_steps(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y, double *ydot,
+                   double p, double pd)
+{
+    const ctl_layout *L = &s->L;
+    const int n = s->n;
+    const double *xi = y + L->xi, *zf = y + L->zf, *af = y + L->af;
+    const double *phif = y + L->phif, *thhat = y + L->thhat, *etahf = y + L->etahf;
+    const double *zfd = w->zfd;
+    double *thd = ydot + L->thhat, *ethd = ydot + L->etahf;
+    /* 4. steps 1..n; the estimator and observer of step n use p = (M zf_n)_j
+     * and its rate (section 6; zf_n itself without an inertia matrix). */
     for (int i = 0; i < n; i++) {
         const ctl_channel *c = &s->ch[i];
         const int qo = s->qoff[i], ro = s->roff[i];
         const double zprev = i ? zf[i - 1] : 0, zdprev = i ? zfd[i - 1] : 0;
         const double S = -zprev - c->k * zf[i] + zf[i + 1];
+        const double q = i == n - 1 ? p : zf[i], qd = i == n - 1 ? pd : zfd[i];
         double estphi = 0, rate = 0; /* est . phif and (d/dt est) . phif + est . phif' */
         for (int k = 0; k < c->q; k++) {
             const double pf = phif[qo + k], pfd = w->phifd[qo + k];
             double est, estd;
             if (s->adaptation == CTL_II) {
-                const double beta = c->gamma * pf * zf[i];
+                const double beta = c->gamma * pf * q;
                 est = thhat[qo + k] + beta;
-                thd[qo + k] =
-                    -c->gamma * pf * S - c->gamma * pfd * zf[i] - c->gamma * c->sigma * est;
-                estd = thd[qo + k] + c->gamma * (pfd * zf[i] + pf * zfd[i]);
+                thd[qo + k] = -c->gamma * pf * S - c->gamma * pfd * q - c->gamma * c->sigma * est;
+                estd = thd[qo + k] + c->gamma * (pfd * q + pf * qd);
             } else {
                 est = thhat[qo + k];
                 thd[qo + k] = c->gamma * pf * zf[i] - c->gamma * c->sigma * est;
@@ -181,14 +190,14 @@ void ctl_rhs(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y, d
         if (c->r) {
             const int r = c->r;
             for (int a = 0; a < r; a++)
-                w->eta[a] = etahf[ro + a] + c->Gamma[a] * zf[i];
+                w->eta[a] = etahf[ro + a] + c->Gamma[a] * q;
             for (int a = 0; a < r; a++) {
                 double acc = 0;
                 for (int b = 0; b < r; b++)
                     acc += c->W[a * r + b] * w->eta[b];
                 ethd[ro + a] = acc - c->Gamma[a] * S;
                 dhat += c->C[a] * w->eta[a];
-                dhatd += c->C[a] * (ethd[ro + a] + c->Gamma[a] * zfd[i]);
+                dhatd += c->C[a] * (ethd[ro + a] + c->Gamma[a] * qd);
             }
         }
         w->dhat[i] = dhat;
@@ -196,13 +205,33 @@ void ctl_rhs(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y, d
         const double abfd = -zdprev - c->k * zfd[i] - rate - dhatd;
         const double abar = s->tau * abfd + abf;
         const double prev_rate = i ? w->afd[i - 1] : in->yr_dot;
-        w->alpha[i] = abar - s->epsp[i + 1] * s->c[i] * xi[0] - in->f[i] + prev_rate;
+        const double ex = s->epsp[i + 1] * s->c[i] * xi[0];
+        if (i == n - 1) { /* recovered in ctl_rhs_last, where M may enter */
+            w->abar_n = abar;
+            w->ex_n = ex;
+            w->a_prev = prev_rate;
+            break;
+        }
+        w->alpha[i] = abar - ex - in->f[i] + prev_rate;
         w->afd[i] = (w->alpha[i] - af[i]) / s->tau_a;
     }
+}
 
-    /* 5. auxiliary system (8). */
-    for (int i = 0; i < n; i++)
-        xid[i] = -s->epsp[i + 1] * s->c[i] * xi[0] + xi[i + 1] + af[i] - w->alpha[i];
+void ctl_rhs_last(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y, double *ydot,
+                  double mex, double ma)
+{
+    const ctl_layout *L = &s->L;
+    const int n = s->n;
+    const double *xi = y + L->xi, *af = y + L->af;
+    double *xid = ydot + L->xi;
+    const double v = y[L->v], chihat = y[L->chihat];
+    /* Virtual control n (24)/(36), or its vector form of section 6. */
+    w->alpha[n - 1] = w->abar_n - mex - in->f[n - 1] + ma;
+    w->afd[n - 1] = (w->alpha[n - 1] - af[n - 1]) / s->tau_a;
+    /* 5. auxiliary system (8); xi_n is finished by ctl_rhs_finish. */
+    for (int i = 0; i < n - 1; i++)
+        xid[i] = -s->epsp[i + 1] * s->c[i] * xi[0] + ((xi[i + 1] + af[i]) - w->alpha[i]);
+    w->r_n = (xi[n] + af[n - 1]) - w->alpha[n - 1];
     xid[n] = -s->epsp[n + 1] * s->c[n] * xi[0];
 
     /* 6. last step (39) or Nussbaum, and the actuator filter (5). */
@@ -216,9 +245,22 @@ void ctl_rhs(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y, d
         ydot[L->chihat] = s->psi * w->wbar * z - s->psi * s->Psi * chihat;
     ydot[L->v] = -s->h * v + w->w;
 
-    memcpy(ydot + L->zf, zfd, sizeof(double) * (size_t)(n + 1));
+    memcpy(ydot + L->zf, w->zfd, sizeof(double) * (size_t)(n + 1));
     memcpy(ydot + L->af, w->afd, sizeof(double) * (size_t)n);
     memcpy(ydot + L->phif, w->phifd, sizeof(double) * (size_t)s->nq);
+}
+
+void ctl_rhs_finish(const ctl_sub *s, const ctl_work *w, double *ydot, double q)
+{
+    ydot[s->L.xi + s->n - 1] = -w->ex_n + q;
+}
+
+void ctl_rhs(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y, double *ydot)
+{
+    ctl_rhs_errors(s, w, in, y);
+    ctl_rhs_steps(s, w, in, y, ydot, y[s->L.zf + s->n - 1], w->zfd[s->n - 1]);
+    ctl_rhs_last(s, w, in, y, ydot, w->ex_n, w->a_prev);
+    ctl_rhs_finish(s, w, ydot, w->r_n);
 }
 
 void ctl_dw(const ctl_sub *s, const ctl_work *w, double chihat, double *dz, double *dwbar,

@@ -70,6 +70,10 @@ const char *expr_class_str(unsigned cls)
         return "true disturbance";
     case EXPR_DSTATE:
         return "exosystem state";
+    case EXPR_SIGNAL:
+        return "signal";
+    case EXPR_TSIGNAL:
+        return "signal of the true disturbances";
     default:
         return "symbol";
     }
@@ -100,6 +104,12 @@ double *expr_symtab_lookup(const expr_symtab *st, const char *name, unsigned *cl
             return st->syms[i].ptr;
         }
     return NULL;
+}
+
+void expr_symtab_set_class(expr_symtab *st, const char *name, unsigned cls)
+{
+    for (size_t i = 0; i < st->n; i++)
+        if (!strcmp(st->syms[i].name, name)) st->syms[i].cls = cls;
 }
 
 cfii_status expr_symtab_add(expr_symtab *st, const char *name, double *ptr, unsigned cls,

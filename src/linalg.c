@@ -1,14 +1,37 @@
 /*
  * linalg.c: eigenvalues through LAPACK's dgeev, used for the Hurwitz checks of
- * the auxiliary system (48) and of the observers' W - Gamma C.
+ * the auxiliary system (48) and of the observers' W - Gamma C, and the
+ * Cholesky-based inverse of the input-inertia matrix M (controller.md section 6).
  */
 #include "cfii/linalg.h"
 
 #include <stdlib.h>
+#include <string.h>
 
 extern void dgeev_(const char *jobvl, const char *jobvr, const int *n, double *a, const int *lda,
                    double *wr, double *wi, double *vl, const int *ldvl, double *vr, const int *ldvr,
                    double *work, const int *lwork, int *info);
+
+extern void dpotrf_(const char *uplo, const int *n, double *a, const int *lda, int *info);
+extern void dpotri_(const char *uplo, const int *n, double *a, const int *lda, int *info);
+
+cfii_status la_spd_inverse(const double *A, int n, double *inv)
+{
+    int info = 0;
+    double *a = malloc(sizeof(double) * (size_t)(n * n));
+    if (!a) return CFII_ENOMEM;
+    memcpy(a, A, sizeof(double) * (size_t)(n * n));
+    dpotrf_("L", &n, a, &n, &info);
+    if (info == 0) dpotri_("L", &n, a, &n, &info);
+    if (info == 0) {
+        /* dpotri fills one triangle (column-major "L" is the row-major upper one). */
+        for (int i = 0; i < n; i++)
+            for (int j = 0; j < n; j++)
+                inv[i * n + j] = j >= i ? a[i * n + j] : a[j * n + i];
+    }
+    free(a);
+    return info == 0 ? CFII_OK : CFII_ESCENARIO;
+}
 
 cfii_status la_max_real_eig(const double *A, int n, double *maxre)
 {

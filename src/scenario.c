@@ -841,6 +841,57 @@ static cfii_status read_disturbances(rd *r, yaml_node_t *n)
     return CFII_OK;
 }
 
+static cfii_status read_signals(rd *r, yaml_node_t *n)
+{
+    scn_scenario *s = r->s;
+    cfii_status rc = check_named_map(r, n, "signals");
+    if (rc) return rc;
+    size_t m = map_len(n);
+    if (!m) return CFII_OK;
+    if (!(s->signals = calloc(m, sizeof *s->signals))) return CFII_ENOMEM;
+    for (size_t i = 0; i < m; i++) {
+        yaml_node_pair_t *p = &n->data.mapping.pairs.start[i];
+        yaml_node_t *k = node_at(r, p->key), *v = node_at(r, p->value);
+        scn_signal *g = &s->signals[i];
+        if (!(g->name = cfii_strdup(scalar(k)))) return CFII_ENOMEM;
+        s->nsignal = i + 1;
+        g->loc = loc_of(r, k);
+        char w[256];
+        snprintf(w, sizeof w, "signal '%.200s'", g->name);
+        if (is_null(v)) return err(r, k, "%s has no expression", w);
+        if ((rc = get_expr(r, v, w, &g->expr))) return rc;
+    }
+    return CFII_OK;
+}
+
+/* controller.inertia: the m x m input-inertia matrix of controller.md section 6. */
+static cfii_status read_inertia(rd *r, yaml_node_t *n)
+{
+    scn_scenario *s = r->s;
+    int dim = 0;
+    cfii_status rc = get_square(r, n, "controller.inertia", &dim, &s->inertia);
+    if (rc) return rc;
+    if ((size_t)dim != s->nsub)
+        return err(r, n, "controller.inertia is %dx%d, but there are %zu subsystems", dim, dim,
+                   s->nsub);
+    double mx = 0;
+    for (int i = 0; i < dim * dim; i++)
+        mx = fmax(mx, fabs(s->inertia[i]));
+    for (int i = 0; i < dim; i++)
+        for (int j = 0; j < i; j++)
+            if (fabs(s->inertia[i * dim + j] - s->inertia[j * dim + i]) > 1e-12 * mx)
+                return err(
+                    r, n, "controller.inertia must be symmetric: M[%d][%d] = %g but M[%d][%d] = %g",
+                    i + 1, j + 1, s->inertia[i * dim + j], j + 1, i + 1, s->inertia[j * dim + i]);
+    if (!(s->inertia_inv = malloc(sizeof(double) * (size_t)(dim * dim)))) return CFII_ENOMEM;
+    rc = la_spd_inverse(s->inertia, dim, s->inertia_inv);
+    if (rc == CFII_ESCENARIO)
+        return err(r, n,
+                   "controller.inertia must be positive definite (its Cholesky "
+                   "factorisation fails)");
+    return rc;
+}
+
 static cfii_status hurwitz_warn(rd *r, yaml_node_t *at, const double *A, int dim, const char *what)
 {
     double mr;
@@ -1031,12 +1082,12 @@ static cfii_status read_subsystem(rd *r, yaml_node_t *n, size_t idx, const gains
 
 static cfii_status read_controller(rd *r, yaml_node_t *n)
 {
-    static const char *const keys[] = {"adaptation", "last_step",  "tau", "tau_alpha",
-                                       "defaults",   "subsystems", NULL};
+    static const char *const keys[] = {"adaptation", "last_step",  "tau",     "tau_alpha",
+                                       "defaults",   "subsystems", "inertia", NULL};
     static const char *const adapt[] = {"ii", "lyapunov", NULL};
     static const char *const last[] = {"bounding", "nussbaum", NULL};
     scn_scenario *s = r->s;
-    yaml_node_t *vals[6];
+    yaml_node_t *vals[7];
     cfii_status rc = get_map(r, n, "controller", keys, vals);
     if (rc) return rc;
     int v;
@@ -1072,6 +1123,7 @@ static cfii_status read_controller(rd *r, yaml_node_t *n)
     }
     gains_free(&g);
     if (rc) return rc;
+    if (vals[6] && (rc = read_inertia(r, vals[6]))) return rc;
     for (size_t j = 0; j < s->ninput; j++) {
         int driven = 0;
         for (size_t i = 0; i < s->nsub; i++)
@@ -1241,8 +1293,8 @@ static cfii_status read_root(rd *r, yaml_node_t *root)
 {
     static const char *const keys[] = {"name",         "description", "parameters", "plant",
                                        "disturbances", "controller",  "time",       "solver",
-                                       "output",       "expect",      NULL};
-    yaml_node_t *vals[10];
+                                       "output",       "expect",      "signals",    NULL};
+    yaml_node_t *vals[11];
     cfii_status rc = get_map(r, root, "the scenario", keys, vals);
     if (rc) return rc;
     if (vals[0] && (rc = get_str(r, vals[0], "name", &r->s->name))) return rc;
@@ -1252,6 +1304,7 @@ static cfii_status read_root(rd *r, yaml_node_t *root)
     if (!vals[3]) return err(r, root, "missing required section 'plant'");
     if ((rc = read_plant(r, vals[3]))) return rc;
     if (vals[4] && (rc = read_disturbances(r, vals[4]))) return rc;
+    if (vals[10] && (rc = read_signals(r, vals[10]))) return rc;
     if (!vals[6]) return err(r, root, "missing required section 'time'");
     if ((rc = read_time(r, vals[6]))) return rc;
     if (!vals[5]) return err(r, root, "missing required section 'controller'");
@@ -1361,6 +1414,13 @@ void scn_free(scn_scenario *s)
     for (size_t i = 0; i < s->nsub; i++)
         sub_free(&s->subs[i]);
     free(s->subs);
+    for (size_t i = 0; i < s->nsignal; i++) {
+        free(s->signals[i].name);
+        free(s->signals[i].expr.src);
+    }
+    free(s->signals);
+    free(s->inertia);
+    free(s->inertia_inv);
     for (size_t i = 0; i < s->ncolumns; i++)
         free(s->columns[i]);
     free(s->columns);

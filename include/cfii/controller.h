@@ -59,7 +59,9 @@ typedef struct ctl_work {
     double *afd; /* n */
     double *eta; /* scratch: r of the largest observer */
     double g, chi, wbar, w;
-    double z_rest, wbar_rest; /* the parts of z_{n+1} and wbar that do not depend on v */
+    double z_rest, wbar_rest;    /* the parts of z_{n+1} and wbar that do not depend on v */
+    double abar_n, ex_n, a_prev; /* step n before recovery: abar_n, eps^n c_n xi_1, af_{n-1}' */
+    double r_n;                  /* xi_{n+1} + af_n - alpha_n */
 } ctl_work;
 
 /* Builds a subsystem: takes ownership of ch (and its arrays) and c. */
@@ -76,6 +78,22 @@ void ctl_initial(const ctl_sub *s, const ctl_in *in, const double *thhat0, const
 
 /* Derivatives of the subsystem's slice y (layout s->L) into ydot (section 3). */
 void ctl_rhs(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y, double *ydot);
+
+/* The same in four phases, for subsystems coupled by the input-inertia matrix
+ * M (section 6); ctl_rhs is these four with M = I.
+ * 1. errors (7) and filter rates (6): leaves z and zf' in w;
+ * 2. steps 1..n, the estimator and observer of step n driven by
+ *    p = (M zf_n)_j and pd = (M zf_n')_j: leaves abar_n, ex_n and a_prev;
+ * 3. alpha_n = abar_n - mex - f_n + ma with mex = (M (eps^n c_n xi_1))_j and
+ *    ma = (M af_{n-1}')_j (yr' when n = 1), the auxiliary system but xi_n,
+ *    and the last step: leaves r_n;
+ * 4. xi_n' = -eps^n c_n xi_1 + q with q = (M^{-1} r)_j. */
+void ctl_rhs_errors(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y);
+void ctl_rhs_steps(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y, double *ydot,
+                   double p, double pd);
+void ctl_rhs_last(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y, double *ydot,
+                  double mex, double ma);
+void ctl_rhs_finish(const ctl_sub *s, const ctl_work *w, double *ydot, double q);
 
 /* The smooth saturation model g(v) = uM tanh(v/uM) and chi = dg/dv (4). */
 double ctl_g(double uM, double v, double *chi);

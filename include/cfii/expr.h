@@ -14,13 +14,15 @@
 
 /* Symbol classes; an expression is compiled with a mask of the ones it may use. */
 enum {
-    EXPR_TIME = 1u << 0,   /* t */
-    EXPR_PARAM = 1u << 1,  /* scenario parameters */
-    EXPR_STATE = 1u << 2,  /* plant states */
-    EXPR_INPUT = 1u << 3,  /* saturated plant inputs u */
-    EXPR_DIST = 1u << 4,   /* true disturbance outputs d */
-    EXPR_DSTATE = 1u << 5, /* states of general exosystems */
-    EXPR_ALL = 0x3fu,
+    EXPR_TIME = 1u << 0,    /* t */
+    EXPR_PARAM = 1u << 1,   /* scenario parameters */
+    EXPR_STATE = 1u << 2,   /* plant states */
+    EXPR_INPUT = 1u << 3,   /* saturated plant inputs u */
+    EXPR_DIST = 1u << 4,    /* true disturbance outputs d */
+    EXPR_DSTATE = 1u << 5,  /* states of general exosystems */
+    EXPR_SIGNAL = 1u << 6,  /* named signals of controller-visible quantities */
+    EXPR_TSIGNAL = 1u << 7, /* named signals that use the true disturbances */
+    EXPR_ALL = 0xffu,
 };
 
 typedef struct expr_symtab expr_symtab;
@@ -36,6 +38,9 @@ cfii_status expr_symtab_add(expr_symtab *st, const char *name, double *ptr, unsi
 
 /* Address bound to name, or NULL; *cls (if given) receives its class. */
 double *expr_symtab_lookup(const expr_symtab *st, const char *name, unsigned *cls);
+
+/* Changes the class of a bound name (no-op when it is not bound). */
+void expr_symtab_set_class(expr_symtab *st, const char *name, unsigned cls);
 
 /* 1 when the name is a valid identifier that is not reserved. */
 int expr_name_ok(const char *name);

@@ -14,4 +14,8 @@ cfii_status la_max_real_eig(const double *A, int n, double *maxre);
  * out must hold m*m doubles. */
 void la_companion(const double *c, int m, double *out);
 
+/* Inverse of a symmetric positive-definite n x n matrix (LAPACK dpotrf and
+ * dpotri). Returns CFII_ESCENARIO when A is not positive definite. */
+cfii_status la_spd_inverse(const double *A, int n, double *inv);
+
 #endif

@@ -43,6 +43,14 @@ typedef struct scn_input {
     scn_loc loc;
 } scn_input;
 
+/* A named signal: an expression of the plant, the parameters, t and other
+ * signals, evaluated in dependency order and written as a CSV column. */
+typedef struct scn_signal {
+    char *name;
+    scn_expr expr;
+    scn_loc loc;
+} scn_signal;
+
 typedef enum scn_dist_kind { SCN_DIST_LINEAR, SCN_DIST_GENERAL } scn_dist_kind;
 
 /* An exosystem generating one scalar disturbance d(t). */
@@ -117,15 +125,18 @@ typedef struct scn_scenario {
     char **sets; /* the --set arguments, for locations */
     size_t nsets;
 
-    size_t nparam, nstate, ninput, ndist, nsub, nexpect, ncolumns;
+    size_t nparam, nstate, ninput, ndist, nsub, nexpect, ncolumns, nsignal;
     scn_param *params;
     scn_state *states;
     scn_input *inputs;
     scn_dist *dists;
+    scn_signal *signals;
 
     scn_adaptation adaptation;
     scn_last_step last_step;
     double tau, tau_alpha;
+    double *inertia;     /* nsub x nsub, row-major; NULL: none (the plain controller) */
+    double *inertia_inv; /* its inverse */
     scn_subsystem *subs;
 
     double t0, tend, dt;
