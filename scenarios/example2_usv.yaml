@@ -3,7 +3,8 @@
 # Automatica 41, 2005), eq. (53)-(54), in the design coordinates of
 # controller.md section 7, with van der Pol disturbances (mu_j = j) and the
 # paper's gains, initial states and input limits. The paper does not print
-# its reference; eta_r(t) = [sin(0.5 t), 1 - cos(0.5 t), 0.3 sin(0.5 t)] is used.
+# its reference; eta_r(t) = [sin(wr t), 1 - cos(wr t), 0.3 sin(wr t)] with
+# wr = 0.5 rad/s is used.
 # This is Controller 2 (I&I adaptation); Controller 1 is the same file run
 # with --set controller.adaptation=lyapunov.
 name: example2_usv
@@ -37,6 +38,7 @@ parameters:
   Nr: -1.900
   Nvr: 0.080
   Nrr: -0.750
+  wr: 0.5                       # reference frequency (rad/s)
 
 plant:
   states:                       # eta = [x, y, psi], nu = [u, v, r]
@@ -70,12 +72,12 @@ disturbances:                   # tau_d,j = eta_{j,1} of a van der Pol oscillato
 
 signals:
   # reference and tracking errors in the earth frame (eta - eta_r)
-  xr: "sin(0.5*t)"
-  yr: "1 - cos(0.5*t)"
-  psir: "0.3*sin(0.5*t)"
-  xrd: "0.5*cos(0.5*t)"
-  yrd: "0.5*sin(0.5*t)"
-  psird: "0.15*cos(0.5*t)"
+  xr: "sin(wr*t)"
+  yr: "1 - cos(wr*t)"
+  psir: "0.3*sin(wr*t)"
+  xrd: "wr*cos(wr*t)"
+  yrd: "wr*sin(wr*t)"
+  psird: "0.3*wr*cos(wr*t)"
   ex: "x - xr"
   ey: "y - yr"
   epsi: "psi - psir"
