@@ -16,3 +16,6 @@ endforeach()
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli PROPERTIES TIMEOUT 0)
+add_test(NAME bounds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bounds.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
+add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
+set_tests_properties(bounds plots PROPERTIES TIMEOUT 0)

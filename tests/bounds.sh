@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# scripts/check_bounds.py on a real run of Example 1 and on CSV files that
+# break the bound, including one written by another tool.
+#   tests/bounds.sh CFII SOURCE_DIR
+set -u
+cfii=$1
+src=$2
+cb="$src/scripts/check_bounds.py"
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+expect() { # want, description, command...
+    local want=$1 what=$2; shift 2
+    "$@" >"$dir/out" 2>&1; local rc=$?
+    [ "$rc" = "$want" ] && ok || bad "$what: exit $rc, want $want: $(cat "$dir/out")"
+}
+"$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/e1.csv" || bad "run example1"
+expect 0 "the paper's bound holds" python3 "$cb" "$dir/e1.csv" --signal s1.e --after 10 --max-abs 0.02
+grep -q "holds: the largest is 0.0114" "$dir/out" && ok || bad "holds message: $(cat "$dir/out")"
+expect 1 "a tighter bound breaks" python3 "$cb" "$dir/e1.csv" --signal s2.e --after 10 --before 20 --max-abs 0.005
+grep -q "broken: it reaches 0.00915.* at t = .* (by 0.0041[0-9]" "$dir/out" && ok || bad "broken message: $(cat "$dir/out")"
+# Another tool's CSV: other column names, a bound broken once at t = 2.5.
+printf 'time,err\n0,5\n1,0.01\n2,-0.015\n2.5,0.3\n3,0.001\n' >"$dir/other.csv"
+expect 1 "other tool's CSV" python3 "$cb" "$dir/other.csv" --time time --signal err --after 1 --max-abs 0.02
+grep -q "reaches 0.3 at time = 2.5 (by 0.28); 1 of 4 samples" "$dir/out" && ok || bad "message: $(cat "$dir/out")"
+expect 0 "the same before the spike" python3 "$cb" "$dir/other.csv" --time time --signal err --after 1 --before 2 --max-abs 0.02
+printf 't,e\n0,0.001\n1,nan\n' >"$dir/nan.csv"
+expect 1 "NaN breaks the bound" python3 "$cb" "$dir/nan.csv" --signal e --max-abs 1
+expect 2 "unknown column" python3 "$cb" "$dir/e1.csv" --signal s9.e --max-abs 1
+grep -q "has no column 's9.e'" "$dir/out" && ok || bad "column message: $(cat "$dir/out")"
+expect 2 "empty window" python3 "$cb" "$dir/e1.csv" --signal s1.e --after 30 --max-abs 1
+expect 2 "missing file" python3 "$cb" "$dir/none.csv" --signal s1.e --max-abs 1
+expect 2 "no bound given" python3 "$cb" "$dir/e1.csv" --signal s1.e
+echo "$pass passed, $fail failed"
+[ "$fail" = 0 ]
