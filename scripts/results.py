@@ -222,9 +222,8 @@ def usv_section(lines):
         lines.append(f"| {sub}: time saturated over the run (s) | "
                      + " | ".join(f(saturation(r, sub + '.v', lim)[0]) for _, r in runs.values())
                      + " |")
-    lines.append("| solver steps, wall time (s) | "
-                 + " | ".join(f"{s['solver']['steps']}, {f(s['wall_time_s'], 3)}"
-                              for s, _ in runs.values()) + " |")
+    lines.append("| solver steps | "
+                 + " | ".join(str(s["solver"]["steps"]) for s, _ in runs.values()) + " |")
     lines.append("| final chihat (surge, sway, yaw) | "
                  + " | ".join(", ".join(f(r[-1][s + '.chihat'], 3) for s in ('surge', 'sway', 'yaw'))
                               for _, r in runs.values()) + " |")
