@@ -113,8 +113,8 @@ def fig6(c1, c2, out):
         a.plot(c2["t"], c2[f"{s}.u"], lw=1, ls="--", label="Controller 2 (I&I)")
         cfiiplot.limits(a, c1["t"], LIMITS[s])
         a.set_ylabel(label, fontsize=8)
-        a.set_ylim(-1.3 * LIMITS[s], 1.3 * LIMITS[s])
-    ax[0][0].legend(fontsize=7, loc="lower right", ncol=3)
+        a.set_ylim(-1.3 * LIMITS[s], 1.8 * LIMITS[s])
+    ax[0][0].legend(fontsize=7, loc="upper center", ncol=3, framealpha=1)
     ax[2][0].set_xlabel("t (s)", fontsize=8)
     return cfiiplot.save(fig, out, "fig6")
 
