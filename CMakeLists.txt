@@ -19,7 +19,7 @@ pkg_check_modules(CHECK IMPORTED_TARGET check)
 
 add_library(cfii_core STATIC
   src/error.c src/expr.c src/linalg.c src/scenario.c src/controller.c
-  src/closedloop.c src/integrator.c src/output.c src/cli.c)
+  src/closedloop.c src/integrator.c src/output.c src/run.c src/cli.c)
 target_include_directories(cfii_core PUBLIC include)
 target_compile_options(cfii_core PRIVATE -Wall -Wextra -Werror)
 target_compile_definitions(cfii_core PRIVATE CFII_VERSION="${PROJECT_VERSION}")

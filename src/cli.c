@@ -9,12 +9,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "cfii/closedloop.h"
 #include "cfii/integrator.h"
 #include "cfii/output.h"
+#include "cfii/run.h"
 #include "cfii/scenario.h"
 
 #ifndef CFII_VERSION
@@ -60,35 +60,6 @@ typedef struct opts {
     int quiet;
 } opts;
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-typedef struct progress {
-    out_run *r;
-    int tty;
-    double t0, tend, last;
-} progress;
-
-static cfii_status on_output(void *ud, double t, const double *y, cfii_msg *msg)
-{
-    progress *p = ud;
-    cfii_status rc = out_row(p->r, t, y, msg);
-    if (p->tty) {
-        double w = now();
-        if (w - p->last > 0.1 || t >= p->tend) {
-            int width = 40, done = (int)(width * (t - p->t0) / (p->tend - p->t0));
-            fprintf(stderr, "\r[%.*s%*s] t = %.4g / %.4g", done,
-                    "########################################", width - done, "", t, p->tend);
-            p->last = w;
-        }
-    }
-    return rc;
-}
-
 static char *default_output(const char *scenario)
 {
     const char *base = strrchr(scenario, '/');
@@ -109,75 +80,55 @@ static void print_warnings(const scn_scenario *s)
         fprintf(stderr, "cfii: %s\n", s->warnings.items[i]);
 }
 
-static int cmd_run(const opts *o)
+/* `cfii check`: load, build and select the columns, as a run would. */
+static int cmd_check(const opts *o)
 {
     cfii_msg msg = {{0}};
     scn_scenario *s = NULL;
     cl_model *m = NULL;
-    out_run *r = NULL;
-    char *csv = NULL;
-    integ_stats stats = {0};
-    double w0 = now();
-    int check_only = !strcmp(o->cmd, "check");
-
+    size_t *idx = NULL, n = 0;
     cfii_status rc = scn_load(o->scenario, o->sets, o->nsets, &s, &msg);
-    if (rc) goto fail;
-    print_warnings(s);
-    if ((rc = cl_build(s, &m, &msg))) goto fail;
-    if (check_only) {
-        size_t *idx = NULL, n = 0;
-        if ((rc = out_select(m, s, &idx, &n, &msg))) goto fail;
-        free(idx);
-        if (!o->quiet)
-            printf("cfii: %s is valid: %zu plant states, %zu subsystems, %zu closed-loop "
-                   "states, %zu signals\n",
-                   s->path, s->nstate, s->nsub, cl_size(m), cl_ncolumns(m));
-        goto done;
+    if (!rc) {
+        print_warnings(s);
+        rc = cl_build(s, &m, &msg);
     }
-    rc = CFII_ENOMEM;
-    if (!(csv = o->output ? cfii_strdup(o->output) : default_output(o->scenario))) goto fail;
-    if ((rc = out_open(m, s, csv, &r, &msg))) goto fail;
-    progress p = {r, !o->quiet && isatty(2), s->t0, s->tend, 0};
-    rc = integ_run(m, s, on_output, &p, &stats, &msg);
-    if (p.tty) fputc('\n', stderr);
-    cfii_status rc_close = out_close(r,
-                                     rc == CFII_OK        ? OUT_COMMIT
-                                     : rc == CFII_ESOLVER ? OUT_KEEP_PARTIAL
-                                                          : OUT_DISCARD,
-                                     rc ? NULL : &msg);
-    if (!rc) rc = rc_close;
-    double wall = now() - w0;
-    cfii_status rc_bound = rc ? CFII_OK : out_check_expect(r, stderr);
-    if (o->summary) {
-        cfii_msg smsg;
-        out_meta meta = {rc ? cfii_status_str(rc) : cfii_status_str(rc_bound), wall, &stats,
-                         CFII_VERSION, rc ? msg.text : NULL};
-        cfii_status rs = out_summary(r, o->summary, &meta, &smsg);
-        if (rs) {
-            fprintf(stderr, "cfii: %s\n", smsg.text);
-            if (!rc) rc = rs;
-        }
-    }
-    if (rc == CFII_ESOLVER) {
+    if (!rc) rc = out_select(m, s, &idx, &n, &msg);
+    if (rc)
         fprintf(stderr, "cfii: %s\n", msg.text);
-        if (out_csv_name(r))
-            fprintf(stderr, "cfii: the samples up to the failure are in %s\n", out_csv_name(r));
-        goto done;
-    }
-    if (rc) goto fail;
-    rc = rc_bound;
-    if (!o->quiet)
-        fprintf(stderr, "cfii: %s: %g s simulated in %.3g s (%ld steps)%s%s\n", s->path,
-                s->tend - s->t0, wall, stats.steps, out_csv_name(r) ? ", wrote " : "",
-                out_csv_name(r) ? out_csv_name(r) : "");
-    goto done;
-fail:
-    fprintf(stderr, "cfii: %s\n", msg.text[0] ? msg.text : cfii_status_str(rc));
-done:
-    out_free(r);
-    free(csv);
+    else if (!o->quiet)
+        printf("cfii: %s is valid: %zu plant states, %zu subsystems, %zu closed-loop states, %zu "
+               "signals\n",
+               s->path, s->nstate, s->nsub, cl_size(m), cl_ncolumns(m));
+    free(idx);
     cl_free(m);
     scn_free(s);
+    return (int)rc;
+}
+
+static int cmd_run(const opts *o)
+{
+    char *csv = o->output ? cfii_strdup(o->output) : default_output(o->scenario);
+    if (!csv) {
+        fprintf(stderr, "cfii: out of memory\n");
+        return CFII_ENOMEM;
+    }
+    run_opts ro = {csv, o->summary, CFII_VERSION, stderr, !o->quiet && isatty(2)};
+    run_outcome res;
+    run_file(o->scenario, o->sets, o->nsets, &ro, &res);
+    cfii_status rc = res.status;
+    if (rc == CFII_ESOLVER) {
+        fprintf(stderr, "cfii: %s\n", res.msg.text);
+        if (res.csv_name)
+            fprintf(stderr, "cfii: the samples up to the failure are in %s\n", res.csv_name);
+    } else if (rc && rc != CFII_EBOUND) {
+        fprintf(stderr, "cfii: %s\n", res.msg.text[0] ? res.msg.text : cfii_status_str(rc));
+    } else if (!o->quiet) {
+        fprintf(stderr, "cfii: %s: %g s simulated in %.3g s (%ld steps)%s%s\n", o->scenario,
+                res.t_reached, res.wall_time, res.stats.steps, res.csv_name ? ", wrote " : "",
+                res.csv_name ? res.csv_name : "");
+    }
+    run_outcome_clear(&res);
+    free(csv);
     return (int)rc;
 }
 
@@ -264,7 +215,7 @@ int cli_main(int argc, char **argv)
             rc = usage_error("%s", "check takes no --output or --summary");
         else {
             o.scenario = av[optind];
-            rc = cmd_run(&o);
+            rc = !strcmp(o.cmd, "check") ? cmd_check(&o) : cmd_run(&o);
         }
     }
     free(o.sets);

@@ -290,6 +290,24 @@ static void json_kv(FILE *f, const char *sep, const char *key, double x)
     json_num(f, x);
 }
 
+void out_metrics(const out_run *r, size_t j, out_submetrics *m)
+{
+    const metrics *mt = &r->met[j];
+    double span = r->t_last - r->settle;
+    *m = (out_submetrics){mt->max_e,
+                          mt->max_e_settle,
+                          mt->iae,
+                          mt->ise,
+                          span > 0 ? sqrt(mt->ise_settle / span) : NAN,
+                          mt->sat_time,
+                          mt->energy};
+}
+
+double out_t_reached(const out_run *r)
+{
+    return r->nrows ? r->t_last : r->s->t0;
+}
+
 cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta, cfii_msg *msg)
 {
     const scn_scenario *s = r->s;
@@ -316,23 +334,23 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
     }
     json_kv(f, ",\n  ", "t_start", s->t0);
     json_kv(f, ",\n  ", "t_end", s->tend);
-    json_kv(f, ",\n  ", "t_reached", r->nrows ? r->t_last : s->t0);
+    json_kv(f, ",\n  ", "t_reached", out_t_reached(r));
     fprintf(f, ",\n  \"rows\": %ld,\n  \"settle_time\": ", r->nrows);
     json_num(f, r->settle);
     json_kv(f, ",\n  ", "wall_time_s", meta->wall_time);
     fprintf(f, ",\n  \"subsystems\": {");
     for (size_t j = 0; j < s->nsub; j++) {
-        const metrics *mt = &r->met[j];
-        double span = r->t_last - r->settle;
+        out_submetrics mt;
+        out_metrics(r, j, &mt);
         fprintf(f, "%s\n    ", j ? "," : "");
         json_str(f, r->info[j].name);
-        json_kv(f, ": {", "max_abs_e", mt->max_e);
-        json_kv(f, ", ", "max_abs_e_after_settle", mt->max_e_settle);
-        json_kv(f, ", ", "iae", mt->iae);
-        json_kv(f, ", ", "ise", mt->ise);
-        json_kv(f, ", ", "rms_e_after_settle", span > 0 ? sqrt(mt->ise_settle / span) : NAN);
-        json_kv(f, ", ", "time_saturated", mt->sat_time);
-        json_kv(f, ", ", "control_energy", mt->energy);
+        json_kv(f, ": {", "max_abs_e", mt.max_e);
+        json_kv(f, ", ", "max_abs_e_after_settle", mt.max_e_settle);
+        json_kv(f, ", ", "iae", mt.iae);
+        json_kv(f, ", ", "ise", mt.ise);
+        json_kv(f, ", ", "rms_e_after_settle", mt.rms_settle);
+        json_kv(f, ", ", "time_saturated", mt.sat_time);
+        json_kv(f, ", ", "control_energy", mt.energy);
         fputc('}', f);
     }
     fprintf(f, "\n  },\n  \"expect\": [");

@@ -1289,12 +1289,77 @@ static cfii_status read_expect(rd *r, yaml_node_t *n)
     return CFII_OK;
 }
 
+static cfii_status read_sweep(rd *r, yaml_node_t *n)
+{
+    static const char *const keys[] = {"grid", "random", "samples", "seed", "list", NULL};
+    static const char *const rkeys[] = {"low", "high", "log", NULL};
+    scn_sweep *w = &r->s->sweep;
+    yaml_node_t *vals[5];
+    cfii_status rc = get_map(r, n, "sweep", keys, vals);
+    if (rc) return rc;
+    size_t ng = 0, nr = 0;
+    if (vals[0] && (rc = check_named_map(r, vals[0], "sweep.grid"))) return rc;
+    if (vals[1] && (rc = check_named_map(r, vals[1], "sweep.random"))) return rc;
+    ng = vals[0] ? map_len(vals[0]) : 0;
+    nr = vals[1] ? map_len(vals[1]) : 0;
+    if (ng + nr && !(w->axes = calloc(ng + nr, sizeof *w->axes))) return CFII_ENOMEM;
+    for (size_t i = 0; i < ng + nr; i++) {
+        yaml_node_t *map = i < ng ? vals[0] : vals[1];
+        yaml_node_pair_t *p = &map->data.mapping.pairs.start[i < ng ? i : i - ng];
+        yaml_node_t *k = node_at(r, p->key), *v = node_at(r, p->value);
+        scn_axis *a = &w->axes[i];
+        w->naxes = i + 1;
+        a->loc = loc_of(r, k);
+        if (!(a->path = cfii_strdup(scalar(k)))) return CFII_ENOMEM;
+        char what[300];
+        snprintf(what, sizeof what, "sweep axis '%.250s'", a->path);
+        if (i < ng) {
+            size_t m = 0;
+            if ((rc = get_seq(r, v, what, &m))) return rc;
+            if (!m) return err(r, v, "%s has no values", what);
+            if (!(a->values = calloc(m, sizeof *a->values))) return CFII_ENOMEM;
+            for (size_t j = 0; j < m; j++) {
+                a->nvalues = j + 1;
+                if ((rc = get_str(r, seq_item(r, v, j), what, &a->values[j]))) return rc;
+            }
+            continue;
+        }
+        yaml_node_t *rv[3];
+        a->random = 1;
+        if ((rc = get_map(r, v, what, rkeys, rv))) return rc;
+        if (!rv[0] || !rv[1]) return err(r, v, "%s needs low and high", what);
+        if ((rc = get_num(r, rv[0], "low", &a->lo))) return rc;
+        if ((rc = get_num(r, rv[1], "high", &a->hi))) return rc;
+        if (!(a->hi > a->lo)) return err(r, rv[1], "%s: high must be above low", what);
+        if (rv[2]) {
+            int lg;
+            static const char *const tf[] = {"false", "true", NULL};
+            if ((rc = get_choice(r, rv[2], "log", tf, &lg))) return rc;
+            a->log = lg;
+            if (a->log && !(a->lo > 0))
+                return err(r, rv[0], "%s: a log-uniform range needs low > 0", what);
+        }
+    }
+    long l;
+    if (vals[2]) {
+        if ((rc = get_long(r, vals[2], "sweep.samples", 1, &l))) return rc;
+        w->samples = l;
+    }
+    if (vals[3]) {
+        if ((rc = get_long(r, vals[3], "sweep.seed", 0, &l))) return rc;
+        w->seed = (unsigned long long)l;
+        w->seed_given = 1;
+    }
+    if (vals[4] && (rc = get_str(r, vals[4], "sweep.list", &w->list))) return rc;
+    return CFII_OK;
+}
+
 static cfii_status read_root(rd *r, yaml_node_t *root)
 {
-    static const char *const keys[] = {"name",         "description", "parameters", "plant",
-                                       "disturbances", "controller",  "time",       "solver",
-                                       "output",       "expect",      "signals",    NULL};
-    yaml_node_t *vals[11];
+    static const char *const keys[] = {
+        "name",   "description", "parameters", "plant",   "disturbances", "controller", "time",
+        "solver", "output",      "expect",     "signals", "sweep",        NULL};
+    yaml_node_t *vals[12];
     cfii_status rc = get_map(r, root, "the scenario", keys, vals);
     if (rc) return rc;
     if (vals[0] && (rc = get_str(r, vals[0], "name", &r->s->name))) return rc;
@@ -1312,6 +1377,7 @@ static cfii_status read_root(rd *r, yaml_node_t *root)
     if (vals[7] && (rc = read_solver(r, vals[7]))) return rc;
     if (vals[8] && (rc = read_output(r, vals[8]))) return rc;
     if (vals[9] && (rc = read_expect(r, vals[9]))) return rc;
+    if (vals[11] && (rc = read_sweep(r, vals[11]))) return rc;
     return CFII_OK;
 }
 
@@ -1391,6 +1457,20 @@ static void sub_free(scn_subsystem *b)
     free(b->ch);
 }
 
+void scn_sweep_clear(scn_sweep *w)
+{
+    if (!w) return;
+    for (size_t i = 0; i < w->naxes; i++) {
+        free(w->axes[i].path);
+        for (size_t j = 0; j < w->axes[i].nvalues; j++)
+            free(w->axes[i].values[j]);
+        free(w->axes[i].values);
+    }
+    free(w->axes);
+    free(w->list);
+    memset(w, 0, sizeof *w);
+}
+
 void scn_free(scn_scenario *s)
 {
     if (!s) return;
@@ -1421,6 +1501,7 @@ void scn_free(scn_scenario *s)
     free(s->signals);
     free(s->inertia);
     free(s->inertia_inv);
+    scn_sweep_clear(&s->sweep);
     for (size_t i = 0; i < s->ncolumns; i++)
         free(s->columns[i]);
     free(s->columns);

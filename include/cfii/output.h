@@ -52,6 +52,17 @@ typedef struct out_meta {
 /* Writes the summary JSON (atomically: temporary name, then rename). */
 cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta, cfii_msg *msg);
 
+/* The metrics of subsystem j so far (controller.md has none; these are the
+ * runner's: max |e| overall and after the settle time, IAE, ISE, RMS of e
+ * after the settle time, time with |v| >= uM, control energy). */
+typedef struct out_submetrics {
+    double max_e, max_e_settle, iae, ise, rms_settle, sat_time, energy;
+} out_submetrics;
+void out_metrics(const out_run *r, size_t j, out_submetrics *m);
+
+/* The last output time written (the start time before any row). */
+double out_t_reached(const out_run *r);
+
 void out_free(out_run *r);
 
 #endif

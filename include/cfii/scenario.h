@@ -118,6 +118,28 @@ typedef struct scn_expect {
     scn_loc loc;
 } scn_expect;
 
+/* One axis of a sweep: a scalar's dotted path and its values (a grid axis),
+ * or a uniform (or log-uniform) range to draw from (a random axis). */
+typedef struct scn_axis {
+    char *path;
+    size_t nvalues;
+    char **values; /* grid: the values, verbatim */
+    int random;
+    double lo, hi;
+    int log;
+    scn_loc loc;
+} scn_axis;
+
+/* The `sweep:` section: runs = list lines x grid product x samples draws. */
+typedef struct scn_sweep {
+    size_t naxes;
+    scn_axis *axes;
+    long samples; /* draws per grid point (random axes); 0: none given */
+    unsigned long long seed;
+    int seed_given;
+    char *list; /* a file of --set lines, one run per line, or NULL */
+} scn_sweep;
+
 typedef struct scn_scenario {
     char *path;
     char sha256[65];
@@ -145,6 +167,7 @@ typedef struct scn_scenario {
     int precision;
     double settle; /* metrics "after settle" start here */
     scn_expect *expects;
+    scn_sweep sweep;
 
     cfii_warnings warnings;
 } scn_scenario;
@@ -154,6 +177,7 @@ cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scen
                      cfii_msg *msg);
 
 void scn_free(scn_scenario *s);
+void scn_sweep_clear(scn_sweep *w);
 
 /* Writes "file:line:col" or "--set PATH=VALUE" for loc into buf. */
 void scn_where(const scn_scenario *s, scn_loc loc, char *buf, size_t size);

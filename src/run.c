@@ -1,0 +1,114 @@
+/*
+ * run.c: one run of a scenario from file to CSV, summary and bound checks
+ * (the sequence of scenario.c, closedloop.c, integrator.c and output.c), with
+ * an optional progress bar of the simulated time.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "cfii/run.h"
+
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "cfii/closedloop.h"
+#include "cfii/scenario.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+typedef struct progress {
+    out_run *r;
+    FILE *tty; /* NULL: no bar */
+    double t0, tend, last;
+} progress;
+
+static cfii_status on_output(void *ud, double t, const double *y, cfii_msg *msg)
+{
+    progress *p = ud;
+    cfii_status rc = out_row(p->r, t, y, msg);
+    if (p->tty) {
+        double w = now();
+        if (w - p->last > 0.1 || t >= p->tend) {
+            int width = 40, done = (int)(width * (t - p->t0) / (p->tend - p->t0));
+            fprintf(p->tty, "\r[%.*s%*s] t = %.4g / %.4g", done,
+                    "########################################", width - done, "", t, p->tend);
+            p->last = w;
+        }
+    }
+    return rc;
+}
+
+void run_file(const char *scenario, char *const *sets, size_t nsets, const run_opts *o,
+              run_outcome *out)
+{
+    scn_scenario *s = NULL;
+    cl_model *m = NULL;
+    out_run *r = NULL;
+    double w0 = now();
+    memset(out, 0, sizeof *out);
+    cfii_status rc = scn_load(scenario, sets, nsets, &s, &out->msg);
+    if (rc) goto done;
+    for (size_t i = 0; o->diag && i < s->warnings.n; i++)
+        fprintf(o->diag, "cfii: %s\n", s->warnings.items[i]);
+    if ((rc = cl_build(s, &m, &out->msg))) goto done;
+    if ((rc = out_open(m, s, o->csv, &r, &out->msg))) goto done;
+    rc = CFII_ENOMEM;
+    out->subnames = calloc(s->nsub, sizeof *out->subnames);
+    out->metrics = calloc(s->nsub, sizeof *out->metrics);
+    if (!out->subnames || !out->metrics) goto done;
+    out->nsub = s->nsub;
+    for (size_t j = 0; j < s->nsub; j++)
+        if (!(out->subnames[j] = cfii_strdup(s->subs[j].name))) goto done;
+
+    progress p = {r, o->progress ? o->diag : NULL, s->t0, s->tend, 0};
+    rc = integ_run(m, s, on_output, &p, &out->stats, &out->msg);
+    if (p.tty) fputc('\n', p.tty);
+    cfii_msg cmsg;
+    cfii_status rc_close = out_close(r,
+                                     rc == CFII_OK        ? OUT_COMMIT
+                                     : rc == CFII_ESOLVER ? OUT_KEEP_PARTIAL
+                                                          : OUT_DISCARD,
+                                     &cmsg);
+    if (!rc && rc_close) {
+        rc = rc_close;
+        out->msg = cmsg;
+    }
+    out->wall_time = now() - w0;
+    out->t_reached = out_t_reached(r);
+    for (size_t j = 0; j < s->nsub; j++)
+        out_metrics(r, j, &out->metrics[j]);
+    cfii_status rc_bound = rc ? CFII_OK : out_check_expect(r, o->diag);
+    if (o->summary) {
+        cfii_msg smsg;
+        out_meta meta = {rc ? cfii_status_str(rc) : cfii_status_str(rc_bound), out->wall_time,
+                         &out->stats, o->version, rc ? out->msg.text : NULL};
+        cfii_status rs = out_summary(r, o->summary, &meta, &smsg);
+        if (rs && !rc) {
+            rc = rs;
+            out->msg = smsg;
+        }
+    }
+    if (out_csv_name(r) && !(out->csv_name = cfii_strdup(out_csv_name(r)))) rc = CFII_ENOMEM;
+    if (!rc) rc = rc_bound;
+done:
+    if (!out->wall_time) out->wall_time = now() - w0;
+    out->status = rc;
+    out_free(r);
+    cl_free(m);
+    scn_free(s);
+}
+
+void run_outcome_clear(run_outcome *out)
+{
+    if (!out) return;
+    for (size_t j = 0; out->subnames && j < out->nsub; j++)
+        free(out->subnames[j]);
+    free(out->subnames);
+    free(out->metrics);
+    free(out->csv_name);
+    memset(out, 0, sizeof *out);
+}
