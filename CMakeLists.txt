@@ -9,7 +9,12 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g")
 
+# The optimised CVODE of scripts/build-sundials.sh when it is there, else the system's.
+if(NOT SUNDIALS_DIR AND EXISTS "${PROJECT_SOURCE_DIR}/.deps/sundials/lib/cmake/sundials/SUNDIALSConfig.cmake")
+  set(SUNDIALS_DIR "${PROJECT_SOURCE_DIR}/.deps/sundials/lib/cmake/sundials")
+endif()
 find_package(SUNDIALS CONFIG REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
+message(STATUS "SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}")
 find_package(muparser CONFIG REQUIRED)
 find_package(LAPACK REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -19,7 +24,7 @@ pkg_check_modules(CHECK IMPORTED_TARGET check)
 
 add_library(cfii_core STATIC
   src/error.c src/expr.c src/linalg.c src/scenario.c src/controller.c
-  src/closedloop.c src/integrator.c src/output.c src/run.c src/cli.c)
+  src/closedloop.c src/integrator.c src/output.c src/run.c src/sweep.c src/batch.c src/cli.c)
 target_include_directories(cfii_core PUBLIC include)
 target_compile_options(cfii_core PRIVATE -Wall -Wextra -Werror)
 target_compile_definitions(cfii_core PRIVATE CFII_VERSION="${PROJECT_VERSION}")

@@ -1,7 +1,15 @@
 #!/usr/bin/env bash
-# Builds cfii and runs every test (ctest), installing dependencies if missing.
+# Builds cfii and runs every test (ctest), installing dependencies if missing:
+# once with the optimised CVODE that scripts/build.sh uses (build/), and once
+# more against Debian's own libsundials-dev (build-system/), which cfii must
+# keep building and working with.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
-cd build
+(cd build && ctest --output-on-failure)
+echo "cfii: the same tests against the system's SUNDIALS"
+cmake -S . -B build-system -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DSUNDIALS_DIR=/usr/lib/x86_64-linux-gnu/cmake/sundials >/dev/null
+cmake --build build-system -j"$(nproc)" >/dev/null
+cd build-system
 ctest --output-on-failure

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "cfii/batch.h"
 #include "cfii/closedloop.h"
 #include "cfii/integrator.h"
 #include "cfii/output.h"
@@ -24,6 +25,11 @@
 static const char usage_text[] =
     "usage: cfii run SCENARIO [-o OUT.csv] [--summary OUT.json] [--set PATH=VALUE]... [--quiet]\n"
     "       cfii check SCENARIO [--set PATH=VALUE]...\n"
+    "       cfii sweep SCENARIO -d OUTDIR [--grid PATH=V1,V2,...]... [--random "
+    "PATH=LO:HI[:log]]...\n"
+    "                  [--samples N] [--seed S] [--list FILE] [--jobs N] [--shard I/N]\n"
+    "                  [--keep-csv] [--fresh] [--set PATH=VALUE]... [--quiet]\n"
+    "       cfii merge [-o SUMMARY.csv] OUTDIR...\n"
     "       cfii --help | --version\n"
     "\n"
     "Simulates the command-filter-based I&I adaptive controller of Han et al. (2023) in\n"
@@ -41,9 +47,23 @@ static const char usage_text[] =
     "  -h, --help          this text\n"
     "  -V, --version       the version\n"
     "\n"
-    "Exit status: 0 ok; 1 run complete but an expect bound failed; 2 usage error;\n"
-    "3 invalid scenario; 4 solver failure (partial CSV kept as OUT.partial); 5 I/O error;\n"
-    "6 out of memory.\n";
+    "\n"
+    "  sweep               run the scenario once per point of a sweep (the scenario's sweep\n"
+    "                      section and these options), N at once, into OUTDIR/summary.csv;\n"
+    "                      a rerun resumes: finished runs are skipped (--fresh: rerun all)\n"
+    "  --grid PATH=V1,...  a grid axis; several give the Cartesian product\n"
+    "  --random PATH=LO:HI a uniform axis (LO:HI:log: log-uniform), --samples draws per grid\n"
+    "                      point, from --seed\n"
+    "  --list FILE         one run per line of PATH=VALUE words\n"
+    "  -j, --jobs N        runs at once (default: the number of cores)\n"
+    "  --shard I/N         only the I-th of N shares (default: from SLURM_ARRAY_TASK_ID)\n"
+    "  --keep-csv          keep each run's CSV in OUTDIR/runs\n"
+    "  merge               join the shards' runs into one summary.csv, checking that no run\n"
+    "                      is missing or doubled\n"
+    "\n"
+    "Exit status: 0 ok; 1 run complete but an expect bound failed (sweep: a run did not\n"
+    "end ok; merge: runs missing or doubled); 2 usage error; 3 invalid scenario; 4 solver\n"
+    "failure (partial CSV kept as OUT.partial); 5 I/O error; 6 out of memory.\n";
 
 static int usage_error(const char *fmt, const char *arg)
 {
@@ -132,6 +152,237 @@ static int cmd_run(const opts *o)
     return (int)rc;
 }
 
+/* Adds an override to a NULL-terminated argument list, checking its syntax. */
+static int add_set(char **sets, size_t *n, char *arg)
+{
+    char **parts = NULL, *value = NULL;
+    size_t np = 0;
+    cfii_msg m;
+    if (scn_parse_set(arg, &parts, &np, &value, &m)) {
+        fprintf(stderr, "cfii: %s\nTry 'cfii --help'.\n", m.text);
+        return CFII_EUSAGE;
+    }
+    scn_free_parts(parts, np);
+    free(value);
+    sets[(*n)++] = arg;
+    return 0;
+}
+
+/* The shard from SLURM's job-array variables, when they are set. */
+static int slurm_shard(int *shard, int *nshard)
+{
+    const char *id = getenv("SLURM_ARRAY_TASK_ID");
+    if (!id || !*id) return 0;
+    const char *mn = getenv("SLURM_ARRAY_TASK_MIN"), *mx = getenv("SLURM_ARRAY_TASK_MAX");
+    const char *cnt = getenv("SLURM_ARRAY_TASK_COUNT");
+    long i = strtol(id, NULL, 10), lo = mn && *mn ? strtol(mn, NULL, 10) : 0;
+    long n = cnt && *cnt ? strtol(cnt, NULL, 10) : mx && *mx ? strtol(mx, NULL, 10) - lo + 1 : 0;
+    if (n < 1 || i < lo || i - lo >= n) return -1;
+    *shard = (int)(i - lo + 1);
+    *nshard = (int)n;
+    return 1;
+}
+
+static int cmd_sweep(int ac, char **av)
+{
+    static const struct option lo[] = {
+        {"dir", required_argument, NULL, 'd'},    {"grid", required_argument, NULL, 'g'},
+        {"random", required_argument, NULL, 'r'}, {"samples", required_argument, NULL, 'n'},
+        {"seed", required_argument, NULL, 'e'},   {"list", required_argument, NULL, 'l'},
+        {"jobs", required_argument, NULL, 'j'},   {"shard", required_argument, NULL, 'h'},
+        {"keep-csv", no_argument, NULL, 'k'},     {"fresh", no_argument, NULL, 'f'},
+        {"resume", no_argument, NULL, 'R'},       {"set", required_argument, NULL, 'S'},
+        {"quiet", no_argument, NULL, 'q'},        {NULL, 0, NULL, 0}};
+    int rc = -1, c, shard = 0, nshard = 0, seed_given = 0, quiet = 0;
+    long samples = 0;
+    unsigned long long seed = 0;
+    const char *dir = NULL, *list = NULL;
+    bt_opts bo = {.jobs = (int)sysconf(_SC_NPROCESSORS_ONLN), .version = CFII_VERSION};
+    char **sets = calloc((size_t)ac + 1, sizeof *sets);
+    scn_axis *axes = calloc((size_t)ac + 1, sizeof *axes);
+    size_t nsets = 0, naxes = 0;
+    scn_scenario *s = NULL;
+    sw_def *d = NULL;
+    cfii_msg msg = {{0}};
+    if (!sets || !axes) {
+        rc = CFII_ENOMEM;
+        goto out;
+    }
+    optind = 1;
+    opterr = 0;
+    while (rc < 0 && (c = getopt_long(ac, av, ":d:j:S:q", lo, NULL)) != -1) {
+        char *end;
+        switch (c) {
+        case 'd':
+            dir = optarg;
+            break;
+        case 'l':
+            list = optarg;
+            break;
+        case 'k':
+            bo.keep_csv = 1;
+            break;
+        case 'f':
+            bo.fresh = 1;
+            break;
+        case 'R':
+            bo.fresh = 0;
+            break;
+        case 'q':
+            quiet = 1;
+            break;
+        case 'S':
+            rc = add_set(sets, &nsets, optarg) ? CFII_EUSAGE : -1;
+            break;
+        case 'g':
+        case 'r':
+            if ((c == 'g' ? sw_parse_grid(optarg, &axes[naxes], &msg)
+                          : sw_parse_random(optarg, 0, &axes[naxes], &msg))) {
+                fprintf(stderr, "cfii: %s\nTry 'cfii --help'.\n", msg.text);
+                rc = CFII_EUSAGE;
+            } else {
+                naxes++;
+            }
+            break;
+        case 'n':
+            samples = strtol(optarg, &end, 10);
+            if (*end || samples < 1)
+                rc = usage_error("--samples %s: expected a whole number >= 1", optarg);
+            break;
+        case 'e':
+            seed = strtoull(optarg, &end, 10);
+            seed_given = 1;
+            if (*end || !*optarg || *optarg == '-')
+                rc = usage_error("--seed %s: expected a whole number >= 0", optarg);
+            break;
+        case 'j':
+            bo.jobs = (int)strtol(optarg, &end, 10);
+            if (*end || bo.jobs < 1 || bo.jobs > 4096)
+                rc = usage_error("--jobs %s: expected 1 to 4096", optarg);
+            break;
+        case 'h':
+            if (sw_parse_shard(optarg, &shard, &nshard, &msg)) rc = usage_error("%s", msg.text);
+            break;
+        case ':':
+            rc = usage_error("option %s needs a value", av[optind - 1]);
+            break;
+        default:
+            rc = usage_error("unknown option '%s'", av[optind - 1]);
+            break;
+        }
+    }
+    if (rc >= 0) goto out;
+    if (ac - optind != 1) {
+        rc = usage_error("%s", ac - optind < 1 ? "no scenario file given"
+                                               : "only one scenario file may be given");
+        goto out;
+    }
+    if (!dir) {
+        rc = usage_error("%s", "sweep needs an output directory (-d OUTDIR)");
+        goto out;
+    }
+    if (!nshard) {
+        int got = slurm_shard(&shard, &nshard);
+        if (got < 0) {
+            rc = usage_error("%s", "SLURM_ARRAY_TASK_ID is outside SLURM_ARRAY_TASK_MIN..MAX");
+            goto out;
+        }
+        if (!got) shard = nshard = 1;
+    }
+    bo.shard = shard;
+    bo.nshard = nshard;
+    bo.progress = !quiet && isatty(2);
+    const char *scenario = av[optind];
+    if ((rc = scn_load(scenario, sets, nsets, &s, &msg))) goto fail;
+    print_warnings(s);
+    rc = sw_build(s, sets, nsets, axes, naxes, list, samples, seed_given, seed, &d, &msg);
+    if (rc == CFII_EUSAGE) {
+        rc = usage_error("%s", msg.text);
+        goto out;
+    }
+    if (rc) goto fail;
+    /* Run 0 must load and build: this checks every axis's path. */
+    {
+        char **rs = NULL;
+        size_t nrs = 0;
+        scn_scenario *s0 = NULL;
+        cl_model *m0 = NULL;
+        if ((rc = sw_run_sets(d, 0, &rs, &nrs))) goto fail;
+        rc = scn_load(scenario, rs, nrs, &s0, &msg);
+        if (!rc) rc = cl_build(s0, &m0, &msg);
+        cl_free(m0);
+        scn_free(s0);
+        sw_free_sets(rs, nrs);
+        if (rc) {
+            cfii_msg_prefix(&msg, "the sweep's first run: ");
+            goto fail;
+        }
+    }
+    char **names = calloc(s->nsub + 1, sizeof *names);
+    if (!names) {
+        rc = CFII_ENOMEM;
+        goto fail;
+    }
+    for (size_t j = 0; j < s->nsub; j++)
+        names[j] = s->subs[j].name;
+    bt_result res;
+    rc = bt_sweep(d, dir, names, s->nsub, &bo, &res, &msg);
+    free(names);
+    if (rc) goto fail;
+    if (!quiet)
+        fprintf(stderr,
+                "cfii: sweep of %zu runs%s: %zu in this share, %zu ran now, %zu were done "
+                "already, %zu not ok; %.3g s; summary in %s\n",
+                d->nruns, nshard > 1 ? " (sharded)" : "", res.total, res.ran, res.skipped,
+                res.failed, res.wall_time, res.summary);
+    rc = res.failed ? CFII_EBOUND : CFII_OK;
+    goto out;
+fail:
+    fprintf(stderr, "cfii: %s\n", msg.text[0] ? msg.text : cfii_status_str(rc));
+out:
+    sw_free(d);
+    scn_free(s);
+    for (size_t i = 0; axes && i < naxes; i++) {
+        free(axes[i].path);
+        for (size_t j = 0; j < axes[i].nvalues; j++)
+            free(axes[i].values[j]);
+        free(axes[i].values);
+    }
+    free(axes);
+    free(sets);
+    return rc;
+}
+
+static int cmd_merge(int ac, char **av)
+{
+    static const struct option lo[] = {{"output", required_argument, NULL, 'o'},
+                                       {"quiet", no_argument, NULL, 'q'},
+                                       {NULL, 0, NULL, 0}};
+    const char *out = NULL;
+    int c, quiet = 0;
+    optind = 1;
+    opterr = 0;
+    while ((c = getopt_long(ac, av, ":o:q", lo, NULL)) != -1) {
+        if (c == 'o')
+            out = optarg;
+        else if (c == 'q')
+            quiet = 1;
+        else if (c == ':')
+            return usage_error("option %s needs a value", av[optind - 1]);
+        else
+            return usage_error("unknown option '%s'", av[optind - 1]);
+    }
+    if (optind >= ac) return usage_error("%s", "merge needs at least one sweep directory");
+    cfii_msg msg = {{0}};
+    size_t n = 0;
+    cfii_status rc = bt_merge(av + optind, (size_t)(ac - optind), out, &n, &msg);
+    if (rc)
+        fprintf(stderr, "cfii: %s\n", msg.text);
+    else if (!quiet)
+        fprintf(stderr, "cfii: merged %zu runs into %s\n", n, msg.text);
+    return (int)rc;
+}
+
 int cli_main(int argc, char **argv)
 {
     static const struct option longopts[] = {{"output", required_argument, NULL, 'o'},
@@ -153,8 +404,10 @@ int cli_main(int argc, char **argv)
         return 0;
     }
     o.cmd = argv[1];
+    if (!strcmp(o.cmd, "sweep")) return cmd_sweep(argc - 1, argv + 1);
+    if (!strcmp(o.cmd, "merge")) return cmd_merge(argc - 1, argv + 1);
     if (strcmp(o.cmd, "run") && strcmp(o.cmd, "check"))
-        return usage_error("unknown command '%s' (commands: run, check)", o.cmd);
+        return usage_error("unknown command '%s' (commands: run, check, sweep, merge)", o.cmd);
     o.sets = calloc((size_t)argc, sizeof *o.sets);
     if (!o.sets) {
         fprintf(stderr, "cfii: out of memory\n");

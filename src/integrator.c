@@ -17,6 +17,8 @@
  */
 #include "cfii/integrator.h"
 
+#include "cfii/linalg.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -345,6 +347,92 @@ static SUNNonlinearSolver pn_new(N_Vector y, ud *u, SUNContext ctx)
     return nls;
 }
 
+/* ---------------------------------------- LAPACK as CVODE's linear solver */
+
+/* A SUNLinearSolver over LAPACK's dgetrf/dgetrs (the system's own, OpenBLAS
+ * on Debian when installed), on CVODE's dense matrix, in place. */
+typedef struct lapls {
+    int n;
+    int *piv;
+    long lastflag;
+} lapls;
+
+#define LAP(ls) ((lapls *)(ls)->content)
+
+static SUNLinearSolver_Type lap_gettype(SUNLinearSolver ls)
+{
+    (void)ls;
+    return SUNLINEARSOLVER_DIRECT;
+}
+
+static SUNLinearSolver_ID lap_getid(SUNLinearSolver ls)
+{
+    (void)ls;
+    return SUNLINEARSOLVER_CUSTOM;
+}
+
+static int lap_initialize(SUNLinearSolver ls)
+{
+    LAP(ls)->lastflag = 0;
+    return SUNLS_SUCCESS;
+}
+
+static int lap_setup(SUNLinearSolver ls, SUNMatrix A)
+{
+    lapls *l = LAP(ls);
+    int info = la_lu_factor(SUNDenseMatrix_Data(A), l->n, l->piv);
+    l->lastflag = info;
+    return info > 0 ? SUNLS_LUFACT_FAIL : info < 0 ? SUNLS_PACKAGE_FAIL_UNREC : SUNLS_SUCCESS;
+}
+
+static int lap_solve(SUNLinearSolver ls, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype tol)
+{
+    (void)tol;
+    lapls *l = LAP(ls);
+    N_VScale(1.0, b, x);
+    int info = la_lu_solve(SUNDenseMatrix_Data(A), l->n, l->piv, N_VGetArrayPointer(x));
+    l->lastflag = info;
+    return info ? SUNLS_PACKAGE_FAIL_UNREC : SUNLS_SUCCESS;
+}
+
+static sunindextype lap_lastflag(SUNLinearSolver ls)
+{
+    return (sunindextype)LAP(ls)->lastflag;
+}
+
+static int lap_free(SUNLinearSolver ls)
+{
+    if (!ls) return SUNLS_SUCCESS;
+    if (ls->content) {
+        free(LAP(ls)->piv);
+        free(ls->content);
+        ls->content = NULL;
+    }
+    SUNLinSolFreeEmpty(ls);
+    return SUNLS_SUCCESS;
+}
+
+static SUNLinearSolver lap_new(int n, SUNContext ctx)
+{
+    SUNLinearSolver ls = SUNLinSolNewEmpty(ctx);
+    if (!ls) return NULL;
+    lapls *l = calloc(1, sizeof *l);
+    ls->content = l;
+    if (!l || !(l->piv = calloc((size_t)n, sizeof *l->piv))) {
+        lap_free(ls);
+        return NULL;
+    }
+    l->n = n;
+    ls->ops->gettype = lap_gettype;
+    ls->ops->getid = lap_getid;
+    ls->ops->initialize = lap_initialize;
+    ls->ops->setup = lap_setup;
+    ls->ops->solve = lap_solve;
+    ls->ops->lastflag = lap_lastflag;
+    ls->ops->free = lap_free;
+    return ls;
+}
+
 /* ------------------------------------------------------------------ run */
 
 const char *integ_sundials_version(void)
@@ -420,7 +508,9 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     CK(CVodeSetUserData(cv, &u));
     rc = CFII_ENOMEM;
     if (!(A = SUNDenseMatrix((sunindextype)ny, (sunindextype)ny, ctx))) goto out;
-    if (!(LS = SUNLinSol_Dense(y, A, ctx))) goto out;
+    if (!(LS = o->linear_solver == SCN_LS_LAPACK ? lap_new((int)ny, ctx)
+                                                 : SUNLinSol_Dense(y, A, ctx)))
+        goto out;
     rc = CFII_ESOLVER;
     CK(CVodeSetLinearSolver(cv, LS, A));
     if (o->jacobian == SCN_JAC_HYBRID) CK(CVodeSetJacFn(cv, jac_fn));
@@ -436,6 +526,8 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     CK(CVodeSetMaxNonlinIters(cv, o->max_nonlin_iters));
     if (o->initial_step > 0) CK(CVodeSetInitStep(cv, o->initial_step));
     if (o->max_step > 0) CK(CVodeSetMaxStep(cv, o->max_step));
+    CK(CVodeSetDeltaGammaMaxLSetup(cv, o->lsetup_dgamma));
+    CK(CVodeSetLSetupFrequency(cv, o->lsetup_frequency));
     CK(CVodeSetStopTime(cv, s->tend));
 
     if ((rc = out(udata, t, N_VGetArrayPointer(y), msg))) goto out;

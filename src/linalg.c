@@ -1,7 +1,8 @@
 /*
  * linalg.c: eigenvalues through LAPACK's dgeev, used for the Hurwitz checks of
  * the auxiliary system (48) and of the observers' W - Gamma C, and the
- * Cholesky-based inverse of the input-inertia matrix M (controller.md section 6).
+ * Cholesky-based inverse of the input-inertia matrix M (controller.md section 6),
+ * and the dense LU factorisation and solves of the integrator's linear solver.
  */
 #include "cfii/linalg.h"
 
@@ -11,6 +12,24 @@
 extern void dgeev_(const char *jobvl, const char *jobvr, const int *n, double *a, const int *lda,
                    double *wr, double *wi, double *vl, const int *ldvl, double *vr, const int *ldvr,
                    double *work, const int *lwork, int *info);
+
+extern void dgetrf_(const int *m, const int *n, double *a, const int *lda, int *ipiv, int *info);
+extern void dgetrs_(const char *trans, const int *n, const int *nrhs, const double *a,
+                    const int *lda, const int *ipiv, double *b, const int *ldb, int *info);
+
+int la_lu_factor(double *a, int n, int *piv)
+{
+    int info = 0;
+    dgetrf_(&n, &n, a, &n, piv, &info);
+    return info;
+}
+
+int la_lu_solve(const double *a, int n, const int *piv, double *b)
+{
+    int info = 0, one = 1;
+    dgetrs_("N", &n, &one, a, &n, piv, b, &n, &info);
+    return info;
+}
 
 extern void dpotrf_(const char *uplo, const int *n, double *a, const int *lda, int *info);
 extern void dpotri_(const char *uplo, const int *n, double *a, const int *lda, int *info);

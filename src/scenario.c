@@ -1162,13 +1162,14 @@ static cfii_status read_time(rd *r, yaml_node_t *n)
 static cfii_status read_solver(rd *r, yaml_node_t *n)
 {
     static const char *const keys[] = {
-        "rtol",     "atol",      "atol_v",           "max_steps",        "initial_step",
-        "max_step", "max_order", "nonlin_conv_coef", "max_nonlin_iters", "jacobian",
-        "newton",   NULL};
+        "rtol",     "atol",          "atol_v",           "max_steps",        "initial_step",
+        "max_step", "max_order",     "nonlin_conv_coef", "max_nonlin_iters", "jacobian",
+        "newton",   "linear_solver", "lsetup_dgamma",    "lsetup_frequency", NULL};
     static const char *const jacs[] = {"hybrid", "dq", NULL};
     static const char *const newtons[] = {"projected", "stock", NULL};
+    static const char *const linsols[] = {"lapack", "dense", NULL};
     scn_solver *o = &r->s->solver;
-    yaml_node_t *vals[11];
+    yaml_node_t *vals[14];
     cfii_status rc = get_map(r, n, "solver", keys, vals);
     if (rc) return rc;
     double *dbl[] = {&o->rtol, &o->atol, &o->atol_v};
@@ -1212,6 +1213,17 @@ static cfii_status read_solver(rd *r, yaml_node_t *n)
         if ((rc = get_choice(r, vals[10], "solver.newton", newtons, &v))) return rc;
         o->newton = (scn_newton)v;
     }
+    if (vals[11]) {
+        if ((rc = get_choice(r, vals[11], "solver.linear_solver", linsols, &v))) return rc;
+        o->linear_solver = (scn_linsol)v;
+    }
+    if (vals[12] && (rc = get_num(r, vals[12], "solver.lsetup_dgamma", &o->lsetup_dgamma)))
+        return rc;
+    if (vals[12] && (rc = check_pos(r, vals[12], "solver.lsetup_dgamma", o->lsetup_dgamma)))
+        return rc;
+    if (vals[13] &&
+        (rc = get_long(r, vals[13], "solver.lsetup_frequency", 1, &o->lsetup_frequency)))
+        return rc;
     return CFII_OK;
 }
 
@@ -1540,7 +1552,10 @@ cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scen
                              .nonlin_conv_coef = 0.1,
                              .max_nonlin_iters = 3,
                              .jacobian = SCN_JAC_HYBRID,
-                             .newton = SCN_NEWTON_PROJECTED};
+                             .newton = SCN_NEWTON_PROJECTED,
+                             .linear_solver = SCN_LS_LAPACK,
+                             .lsetup_dgamma = 0.3,
+                             .lsetup_frequency = 20};
     s->precision = 10;
     if ((rc = read_file(path, &buf, &len, msg))) goto out;
 

@@ -18,4 +18,11 @@ void la_companion(const double *c, int m, double *out);
  * dpotri). Returns CFII_ESCENARIO when A is not positive definite. */
 cfii_status la_spd_inverse(const double *A, int n, double *inv);
 
+/* LU factorisation with partial pivoting of the n x n column-major matrix a,
+ * in place (LAPACK dgetrf); returns LAPACK's info (0: ok, > 0: singular). */
+int la_lu_factor(double *a, int n, int *piv);
+
+/* Solves with the factors of la_lu_factor, b overwritten by x (LAPACK dgetrs). */
+int la_lu_solve(const double *a, int n, const int *piv, double *b);
+
 #endif

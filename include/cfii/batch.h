@@ -1,0 +1,47 @@
+/*
+ * batch.h: running a sweep on this machine's cores, sharded for a cluster,
+ * resumable, and merging the shards.
+ *
+ * OUTDIR/sweep.def   the sweep's definition and id (a rerun must match it)
+ * OUTDIR/runs/ID.row one finished run's summary row, written to a temporary
+ *                    name and renamed, so a crash or a kill loses no finished
+ *                    run and leaves no half row
+ * OUTDIR/runs/ID.csv the run's CSV, with keep_csv
+ * OUTDIR/summary.csv (or summary-shard-I-of-N.csv) the rows of this sweep
+ *                    (or shard) in run order, written when it ends
+ */
+#ifndef CFII_BATCH_H
+#define CFII_BATCH_H
+
+#include "cfii/error.h"
+#include "cfii/sweep.h"
+
+typedef struct bt_opts {
+    int jobs;          /* runs at once (processes) */
+    int shard, nshard; /* this share (1-based) of nshard; nshard <= 1: all */
+    int keep_csv;      /* keep each run's CSV */
+    int fresh;         /* forget the runs already finished (default: resume) */
+    int progress;      /* a progress line on stderr */
+    const char *version;
+} bt_opts;
+
+typedef struct bt_result {
+    size_t total;       /* runs in this shard */
+    size_t skipped;     /* already finished before (resume) */
+    size_t ran, failed; /* run now; not ok (all of this shard, old and new) */
+    double wall_time;
+    char summary[4096]; /* the summary file written */
+} bt_result;
+
+/* Runs the runs of a sweep (those of the shard) that are not finished yet.
+ * subnames are the subsystems, for the metric columns. */
+cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames, size_t nsub,
+                     const bt_opts *o, bt_result *res, cfii_msg *msg);
+
+/* Joins the runs of one sweep found in dirs into one summary (out, or
+ * dirs[0]/summary.csv). Missing or doubled runs make it fail (CFII_EBOUND,
+ * the message lists them) and write nothing. */
+cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *nruns,
+                     cfii_msg *msg);
+
+#endif

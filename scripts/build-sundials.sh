@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Builds CVODE from Debian's own source package of SUNDIALS 6.4.1 with
+# optimisation, into .deps/sundials (static, position-independent).
+#
+# Why: Debian 12's binary libsundials is compiled without optimisation (its
+# functions keep every local on the stack), which makes CVODE's vector and
+# matrix operations several times slower than they should be; Example 1 runs
+# in about 42 ms instead of 70 (docs/solver.md). cfii builds against either:
+# CMakeLists.txt prefers .deps/sundials when it exists and otherwise uses the
+# system's libsundials-dev.
+#
+# The source comes through apt from the Debian archive the machine already
+# uses (signed indices), with a private source list, so the system's apt
+# configuration is not touched. Needs cmake and a C compiler.
+set -euo pipefail
+top=$(cd "$(dirname "$0")/.." && pwd)
+prefix="$top/.deps/sundials"
+[ -f "$prefix/lib/cmake/sundials/SUNDIALSConfig.cmake" ] && exit 0
+work="$top/.deps/sundials-src"
+rm -rf "$work"
+mkdir -p "$work/lists/partial" "$work/parts"
+# The Debian archive and keyring of this machine's own apt sources.
+uri=$(sed -n 's/^URIs: *//p' /etc/apt/sources.list.d/*.sources 2>/dev/null | grep -v security | head -n 1)
+[ -n "$uri" ] || uri=$(sed -n 's/^deb \(\[[^]]*\] \)\{0,1\}\(http[^ ]*\) .*/\2/p' /etc/apt/sources.list 2>/dev/null | grep -v security | head -n 1)
+[ -n "$uri" ] || uri=http://deb.debian.org/debian
+cat >"$work/parts/src.sources" <<SRC
+Types: deb-src
+URIs: $uri
+Suites: bookworm
+Components: main
+Signed-By: /usr/share/keyrings/debian-archive-keyring.gpg
+SRC
+opts=(-o Dir::Etc::SourceList=/dev/null -o "Dir::Etc::SourceParts=$work/parts"
+      -o "Dir::State::Lists=$work/lists" -o Debug::NoLocking=1)
+echo "cfii: fetching Debian's SUNDIALS 6.4.1 source from $uri"
+apt-get "${opts[@]}" update -qq >/dev/null
+(cd "$work" && apt-get "${opts[@]}" source --download-only -qq sundials=6.4.1+dfsg1-3 >/dev/null 2>&1) || {
+    echo "cfii: could not fetch the SUNDIALS source; the system's libsundials will be used" >&2
+    exit 0
+}
+tar -C "$work" -xf "$work"/sundials_6.4.1+dfsg1.orig.tar.xz
+src=$(find "$work" -maxdepth 1 -type d -name 'sundials-6.4.1*' | head -n 1)
+echo "cfii: building CVODE with optimisation into .deps/sundials"
+cmake -S "$src" -B "$work/build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="$prefix" \
+    -DBUILD_CVODE=ON -DBUILD_ARKODE=OFF -DBUILD_CVODES=OFF -DBUILD_IDA=OFF -DBUILD_IDAS=OFF \
+    -DBUILD_KINSOL=OFF -DBUILD_SHARED_LIBS=OFF -DBUILD_STATIC_LIBS=ON -DEXAMPLES_ENABLE_C=OFF \
+    -DEXAMPLES_INSTALL=OFF -DBUILD_FORTRAN_MODULE_INTERFACE=OFF \
+    -DCMAKE_POSITION_INDEPENDENT_CODE=ON >"$work/build.log" 2>&1
+cmake --build "$work/build" -j"$(nproc)" >>"$work/build.log" 2>&1
+cmake --install "$work/build" >>"$work/build.log" 2>&1
+rm -rf "$work"
+echo "cfii: CVODE built"

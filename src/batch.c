@@ -1,0 +1,626 @@
+/*
+ * batch.c: a sweep's runs in worker processes (one fork per run, at most
+ * `jobs` at once), each writing its summary row to its own file by rename;
+ * resume by skipping the rows that exist; shard summaries and their merge.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include "cfii/batch.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cfii/run.h"
+
+#define DEF_MAGIC "cfii-sweep 1"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ------------------------------------------------------------ CSV text */
+
+typedef struct sbuf {
+    char *s;
+    size_t len, cap;
+} sbuf;
+
+static int sb_add(sbuf *b, const char *s, size_t n)
+{
+    if (b->len + n + 1 > b->cap) {
+        size_t nc = (b->cap ? 2 * b->cap : 256) + n;
+        char *p = realloc(b->s, nc);
+        if (!p) return -1;
+        b->s = p;
+        b->cap = nc;
+    }
+    memcpy(b->s + b->len, s, n);
+    b->len += n;
+    b->s[b->len] = 0;
+    return 0;
+}
+
+/* One CSV field, quoted when it needs to be (RFC 4180), after a comma unless first. */
+static int sb_field(sbuf *b, const char *v, int first)
+{
+    if (!first && sb_add(b, ",", 1)) return -1;
+    if (!strpbrk(v, ",\"\n\r")) return sb_add(b, v, strlen(v));
+    if (sb_add(b, "\"", 1)) return -1;
+    for (const char *p = v; *p; p++) {
+        if (*p == '\n' || *p == '\r') {
+            if (sb_add(b, " ", 1)) return -1;
+        } else if (sb_add(b, p, 1) || (*p == '"' && sb_add(b, "\"", 1))) {
+            return -1;
+        }
+    }
+    return sb_add(b, "\"", 1);
+}
+
+static int sb_num(sbuf *b, double x)
+{
+    char buf[40];
+    snprintf(buf, sizeof buf, "%.10g", x);
+    return sb_field(b, buf, 0);
+}
+
+static const char *const metric_names[] = {
+    "max_abs_e",          "max_abs_e_after_settle", "iae",           "ise",
+    "rms_e_after_settle", "time_saturated",         "control_energy"};
+
+static char *header(const sw_def *d, char *const *subnames, size_t nsub)
+{
+    sbuf b = {0};
+    int bad = sb_field(&b, "run", 1);
+    for (size_t i = 0; i < sw_ncolumns(d); i++)
+        bad |= sb_field(&b, sw_column(d, i), 0);
+    bad |= sb_field(&b, "status", 0) | sb_field(&b, "t_reached", 0);
+    for (size_t j = 0; j < nsub; j++)
+        for (size_t m = 0; m < sizeof metric_names / sizeof *metric_names; m++) {
+            char name[512];
+            snprintf(name, sizeof name, "%.200s.%s", subnames[j], metric_names[m]);
+            bad |= sb_field(&b, name, 0);
+        }
+    bad |= sb_field(&b, "steps", 0) | sb_field(&b, "rhs_evals", 0) |
+           sb_field(&b, "wall_time_s", 0) | sb_field(&b, "message", 0);
+    if (bad) {
+        free(b.s);
+        return NULL;
+    }
+    return b.s;
+}
+
+static const char *status_word(cfii_status st)
+{
+    switch (st) {
+    case CFII_OK:
+        return "ok";
+    case CFII_EBOUND:
+        return "bound failed";
+    case CFII_ESOLVER:
+        return "solver failure";
+    case CFII_ESCENARIO:
+        return "invalid";
+    case CFII_EIO:
+        return "io error";
+    default:
+        return "failed";
+    }
+}
+
+/* The summary row of run k from its outcome (nsub metric blocks). */
+static char *result_row(const sw_def *d, size_t k, const run_outcome *r, size_t nsub,
+                        const char *status, const char *message)
+{
+    sbuf b = {0};
+    char id[32], **vals = NULL;
+    size_t nv = 0;
+    sw_run_id(d, k, id, sizeof id);
+    int bad = sb_field(&b, id, 1);
+    if (sw_run_values(d, k, &vals, &nv)) bad = 1;
+    for (size_t i = 0; !bad && i < nv; i++)
+        bad |= sb_field(&b, vals[i], 0);
+    scn_free_parts(vals, nv);
+    bad |= sb_field(&b, status, 0);
+    bad |= r ? sb_num(&b, r->t_reached) : sb_field(&b, "", 0);
+    const size_t nm = sizeof metric_names / sizeof *metric_names;
+    for (size_t j = 0; j < nsub; j++) {
+        const out_submetrics *m = r && r->metrics && j < r->nsub ? &r->metrics[j] : NULL;
+        const double v[] = {m ? m->max_e : 0, m ? m->max_e_settle : 0, m ? m->iae : 0,
+                            m ? m->ise : 0,   m ? m->rms_settle : 0,   m ? m->sat_time : 0,
+                            m ? m->energy : 0};
+        for (size_t q = 0; q < nm; q++)
+            bad |= m ? sb_num(&b, v[q]) : sb_field(&b, "", 0);
+    }
+    if (r) {
+        bad |= sb_num(&b, (double)r->stats.steps) | sb_num(&b, (double)r->stats.rhs_evals) |
+               sb_num(&b, r->wall_time);
+    } else {
+        bad |= sb_field(&b, "", 0) | sb_field(&b, "", 0) | sb_field(&b, "", 0);
+    }
+    bad |= sb_field(&b, message ? message : "", 0);
+    if (bad) {
+        free(b.s);
+        return NULL;
+    }
+    return b.s;
+}
+
+/* The fields of one of our own CSV lines (quotes understood); owned copies. */
+static size_t split_row(const char *line, char **f, size_t max)
+{
+    size_t n = 0;
+    const char *p = line;
+    while (n < max) {
+        sbuf b = {0};
+        sb_add(&b, "", 0);
+        if (*p == '"') {
+            for (p++; *p && !(*p == '"' && p[1] != '"'); p++) {
+                if (*p == '"') p++;
+                sb_add(&b, p, 1);
+            }
+            if (*p == '"') p++;
+        } else {
+            size_t len = strcspn(p, ",\n");
+            sb_add(&b, p, len);
+            p += len;
+        }
+        f[n++] = b.s;
+        if (*p != ',') break;
+        p++;
+    }
+    return n;
+}
+
+/* ------------------------------------------------------------ files */
+
+static char *path_join(const char *dir, const char *name)
+{
+    size_t a = strlen(dir), b = strlen(name);
+    char *p = malloc(a + b + 2);
+    if (!p) return NULL;
+    memcpy(p, dir, a);
+    p[a] = '/';
+    memcpy(p + a + 1, name, b + 1);
+    return p;
+}
+
+static void row_path(const char *outdir, const sw_def *d, size_t k, const char *ext, char *buf,
+                     size_t size)
+{
+    char id[32];
+    sw_run_id(d, k, id, sizeof id);
+    snprintf(buf, size, "%s/runs/%s%s", outdir, id, ext);
+}
+
+/* Writes text (plus a newline) to path through a temporary name and rename. */
+static int write_atomic(const char *path, const char *text)
+{
+    char tmp[4200];
+    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
+    FILE *f = fopen(tmp, "w");
+    if (!f) return -1;
+    int bad = fputs(text, f) < 0 || fputc('\n', f) == EOF;
+    bad |= fclose(f) != 0;
+    if (bad || rename(tmp, path)) {
+        remove(tmp);
+        return -1;
+    }
+    return 0;
+}
+
+static char *read_line(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) return NULL;
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t n = getline(&line, &cap, f);
+    fclose(f);
+    if (n <= 0) {
+        free(line);
+        return NULL;
+    }
+    line[strcspn(line, "\n")] = 0;
+    return line;
+}
+
+static int mkdir_p(const char *dir)
+{
+    return mkdir(dir, 0777) && errno != EEXIST ? -1 : 0;
+}
+
+/* Reads sweep.def: the id, the run count and the header. */
+static int read_def(const char *dir, char *id, size_t *nruns, char **hdr)
+{
+    char *p = path_join(dir, "sweep.def");
+    FILE *f = p ? fopen(p, "r") : NULL;
+    free(p);
+    if (!f) return -1;
+    char *line = NULL;
+    size_t cap = 0;
+    int ok = 0;
+    *hdr = NULL;
+    if (getline(&line, &cap, f) > 0 && !strncmp(line, DEF_MAGIC, strlen(DEF_MAGIC))) {
+        while (getline(&line, &cap, f) > 0) {
+            line[strcspn(line, "\n")] = 0;
+            if (!strncmp(line, "id=", 3)) {
+                snprintf(id, 65, "%s", line + 3);
+                ok |= 1;
+            } else if (!strncmp(line, "runs=", 5)) {
+                *nruns = (size_t)strtoull(line + 5, NULL, 10);
+                ok |= 2;
+            } else if (!strncmp(line, "header=", 7) && !*hdr) {
+                *hdr = cfii_strdup(line + 7);
+                ok |= 4;
+            }
+        }
+    }
+    free(line);
+    fclose(f);
+    if (ok != 7) {
+        free(*hdr);
+        *hdr = NULL;
+        return -1;
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------ one run */
+
+/* The child's work: run k and write its row. Returns the process status. */
+static int child_run(const sw_def *d, size_t k, const char *outdir, char *const *subnames,
+                     size_t nsub, const bt_opts *o)
+{
+    char **sets = NULL, rowp[4096], csvp[4096];
+    size_t nsets = 0;
+    if (sw_run_sets(d, k, &sets, &nsets)) return CFII_ENOMEM;
+    row_path(outdir, d, k, ".csv", csvp, sizeof csvp);
+    run_opts ro = {o->keep_csv ? csvp : NULL, NULL, o->version, NULL, 0};
+    run_outcome r;
+    run_file(d->scenario, sets, nsets, &ro, &r);
+    sw_free_sets(sets, nsets);
+    const char *msg = r.status && r.status != CFII_EBOUND ? r.msg.text : NULL;
+    if (r.status == CFII_OK || r.status == CFII_EBOUND) {
+        /* the subsystem names must be those of the header */
+        int same = r.nsub == nsub;
+        for (size_t j = 0; same && j < nsub; j++)
+            same = !strcmp(r.subnames[j], subnames[j]);
+        if (!same) msg = "the run's subsystems differ from the sweep's";
+    }
+    char *row =
+        result_row(d, k, &r, nsub, msg && !r.status ? "invalid" : status_word(r.status), msg);
+    run_outcome_clear(&r);
+    if (!row) return CFII_ENOMEM;
+    row_path(outdir, d, k, ".row", rowp, sizeof rowp);
+    int rc = write_atomic(rowp, row) ? CFII_EIO : CFII_OK;
+    free(row);
+    return rc;
+}
+
+/* ------------------------------------------------------------ the sweep */
+
+static void progress_line(const bt_result *res, size_t done_now, size_t todo, double t0)
+{
+    double el = now() - t0, left = done_now ? el / (double)done_now * (double)(todo - done_now) : 0;
+    fprintf(stderr, "\rcfii sweep: %zu/%zu done, %zu failed, about %.0f s left   ",
+            res->skipped + done_now, res->total, res->failed, left);
+}
+
+/* Is the status field of a row other than ok? */
+static int row_failed(const char *row, size_t status_field)
+{
+    char *f[4096];
+    size_t n = split_row(row, f, status_field + 1 < 4096 ? status_field + 1 : 4096);
+    int failed = n <= status_field || strcmp(f[status_field], "ok");
+    for (size_t i = 0; i < n; i++)
+        free(f[i]);
+    return failed;
+}
+
+static cfii_status write_summary(const sw_def *d, const char *outdir, const char *hdr,
+                                 const bt_opts *o, bt_result *res, cfii_msg *msg)
+{
+    char name[128];
+    if (o->nshard > 1)
+        snprintf(name, sizeof name, "summary-shard-%d-of-%d.csv", o->shard, o->nshard);
+    else
+        snprintf(name, sizeof name, "summary.csv");
+    snprintf(res->summary, sizeof res->summary, "%s/%s", outdir, name);
+    char tmp[4200];
+    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", res->summary, (long)getpid());
+    FILE *f = fopen(tmp, "w");
+    if (!f) {
+        cfii_msgf(msg, "cannot write %s: %s", tmp, strerror(errno));
+        return CFII_EIO;
+    }
+    fprintf(f, "%s\n", hdr);
+    size_t status_field = 1 + sw_ncolumns(d);
+    res->failed = 0;
+    for (size_t k = 0; k < d->nruns; k++) {
+        if (!sw_in_shard(k, o->shard, o->nshard)) continue;
+        char rp[4096];
+        row_path(outdir, d, k, ".row", rp, sizeof rp);
+        char *row = read_line(rp);
+        if (!row) continue; /* not finished (interrupted) */
+        res->failed += (size_t)row_failed(row, status_field);
+        fprintf(f, "%s\n", row);
+        free(row);
+    }
+    int bad = ferror(f);
+    bad |= fclose(f) != 0;
+    if (bad || rename(tmp, res->summary)) {
+        cfii_msgf(msg, "cannot write %s: %s", res->summary, strerror(errno));
+        remove(tmp);
+        return CFII_EIO;
+    }
+    return CFII_OK;
+}
+
+/* Removes temporary files left by killed runs. */
+static void clean_tmp(const char *runs)
+{
+    DIR *dir = opendir(runs);
+    if (!dir) return;
+    for (struct dirent *e; (e = readdir(dir));)
+        if (strstr(e->d_name, ".tmp.") || strstr(e->d_name, ".partial")) {
+            char *p = path_join(runs, e->d_name);
+            if (p) remove(p);
+            free(p);
+        }
+    closedir(dir);
+}
+
+cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames, size_t nsub,
+                     const bt_opts *o, bt_result *res, cfii_msg *msg)
+{
+    cfii_status rc = CFII_ENOMEM;
+    char *hdr = NULL, *runs = NULL, *defp = NULL, *old_hdr = NULL, *deftext = NULL;
+    size_t *todo = NULL, ntodo = 0;
+    pid_t *pids = NULL;
+    size_t *pidk = NULL;
+    int jobs = o->jobs > 0 ? o->jobs : 1;
+    double t0 = now();
+    memset(res, 0, sizeof *res);
+    if (!(hdr = header(d, subnames, nsub))) goto out;
+    if (!(runs = path_join(outdir, "runs")) || !(defp = path_join(outdir, "sweep.def"))) goto out;
+    rc = CFII_EIO;
+    if (mkdir_p(outdir) || mkdir_p(runs)) {
+        cfii_msgf(msg, "cannot create %s: %s", runs, strerror(errno));
+        goto out;
+    }
+    /* The directory must hold this sweep, or nothing yet. */
+    char old_id[65];
+    size_t old_runs = 0;
+    if (!read_def(outdir, old_id, &old_runs, &old_hdr)) {
+        if (strcmp(old_id, d->id)) {
+            cfii_msgf(msg,
+                      "%s holds another sweep (id %.12s, this one %.12s): use another "
+                      "directory",
+                      outdir, old_id, d->id);
+            rc = CFII_EUSAGE;
+            goto out;
+        }
+    } else {
+        sbuf b = {0};
+        char line[200];
+        snprintf(line, sizeof line, "%s\nid=%s\nruns=%zu\nheader=", DEF_MAGIC, d->id, d->nruns);
+        int bad = sb_add(&b, line, strlen(line)) || sb_add(&b, hdr, strlen(hdr)) ||
+                  sb_add(&b, "\n", 1) || sb_add(&b, d->canonical, strlen(d->canonical));
+        if (b.len && b.s[b.len - 1] == '\n') b.s[--b.len] = 0;
+        deftext = b.s;
+        if (bad || write_atomic(defp, deftext)) {
+            cfii_msgf(msg, "cannot write %s: %s", defp, strerror(errno));
+            goto out;
+        }
+    }
+    clean_tmp(runs);
+    rc = CFII_ENOMEM;
+    if (!(todo = calloc(d->nruns + 1, sizeof *todo))) goto out;
+    if (!(pids = calloc((size_t)jobs, sizeof *pids)) ||
+        !(pidk = calloc((size_t)jobs, sizeof *pidk)))
+        goto out;
+    for (size_t k = 0; k < d->nruns; k++) {
+        if (!sw_in_shard(k, o->shard, o->nshard)) continue;
+        res->total++;
+        char rp[4096];
+        row_path(outdir, d, k, ".row", rp, sizeof rp);
+        if (o->fresh) remove(rp);
+        struct stat st;
+        if (!o->fresh && !stat(rp, &st))
+            res->skipped++;
+        else
+            todo[ntodo++] = k;
+    }
+
+    size_t next = 0, active = 0, done = 0;
+    rc = CFII_OK;
+    while (next < ntodo || active) {
+        while (next < ntodo && active < (size_t)jobs) {
+            size_t k = todo[next++];
+            fflush(NULL);
+            pid_t pid = fork();
+            if (pid < 0) {
+                cfii_msgf(msg, "cannot start a run: %s", strerror(errno));
+                rc = CFII_EIO;
+                next = ntodo;
+                break;
+            }
+            if (pid == 0) _exit(child_run(d, k, outdir, subnames, nsub, o));
+            size_t slot = 0;
+            while (pids[slot])
+                slot++;
+            pids[slot] = pid;
+            pidk[slot] = k;
+            active++;
+        }
+        if (!active) break;
+        int st;
+        pid_t pid = waitpid(-1, &st, 0);
+        if (pid < 0) {
+            if (errno == EINTR) continue;
+            break;
+        }
+        size_t slot = 0;
+        while (slot < (size_t)jobs && pids[slot] != pid)
+            slot++;
+        if (slot == (size_t)jobs) continue;
+        size_t k = pidk[slot];
+        pids[slot] = 0;
+        active--;
+        done++;
+        res->ran++;
+        char rp[4096];
+        row_path(outdir, d, k, ".row", rp, sizeof rp);
+        char *row = read_line(rp);
+        if (!row) {
+            /* The run's process died without a result: record that. */
+            char why[128];
+            if (WIFSIGNALED(st))
+                snprintf(why, sizeof why, "the run's process was killed by signal %d",
+                         WTERMSIG(st));
+            else
+                snprintf(why, sizeof why, "the run's process exited with status %d and no result",
+                         WEXITSTATUS(st));
+            row = result_row(d, k, NULL, nsub, "crashed", why);
+            if (row) write_atomic(rp, row);
+        }
+        if (row && row_failed(row, 1 + sw_ncolumns(d))) res->failed++;
+        free(row);
+        if (o->progress) progress_line(res, done, ntodo, t0);
+    }
+    if (o->progress && ntodo) fputc('\n', stderr);
+    cfii_status rs = write_summary(d, outdir, hdr, o, res, msg);
+    if (!rc) rc = rs;
+    res->wall_time = now() - t0;
+out:
+    free(todo);
+    free(pids);
+    free(pidk);
+    free(deftext);
+    free(old_hdr);
+    free(defp);
+    free(runs);
+    free(hdr);
+    return rc;
+}
+
+/* ------------------------------------------------------------ merge */
+
+cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *nruns, cfii_msg *msg)
+{
+    cfii_status rc = CFII_EIO;
+    char id[65] = "", *hdr = NULL, **rows = NULL, *outp = NULL;
+    int *owner = NULL;
+    size_t n = 0;
+    sbuf doubled = {0}, missing = {0};
+    size_t ndoubled = 0, nmissing = 0;
+    for (size_t i = 0; i < ndirs; i++) {
+        char did[65];
+        size_t dn = 0;
+        char *dh = NULL;
+        if (read_def(dirs[i], did, &dn, &dh)) {
+            cfii_msgf(msg, "%s: no sweep here (no readable sweep.def)", dirs[i]);
+            goto out;
+        }
+        if (i == 0) {
+            memcpy(id, did, sizeof id);
+            n = dn;
+            hdr = dh;
+        } else {
+            free(dh);
+            if (strcmp(id, did) || dn != n) {
+                cfii_msgf(msg, "%s holds another sweep than %s (id %.12s against %.12s)", dirs[i],
+                          dirs[0], did, id);
+                rc = CFII_EUSAGE;
+                goto out;
+            }
+        }
+    }
+    rc = CFII_ENOMEM;
+    if (!(rows = calloc(n + 1, sizeof *rows)) || !(owner = calloc(n + 1, sizeof *owner))) goto out;
+    for (size_t i = 0; i < ndirs; i++) {
+        char *runs = path_join(dirs[i], "runs");
+        DIR *dir = runs ? opendir(runs) : NULL;
+        if (!dir) {
+            free(runs);
+            continue;
+        }
+        for (struct dirent *e; (e = readdir(dir));) {
+            const char *nm = e->d_name;
+            size_t len = strlen(nm);
+            char *end;
+            if (nm[0] != 'r' || len < 5 || strcmp(nm + len - 4, ".row")) continue;
+            unsigned long long k = strtoull(nm + 1, &end, 10);
+            if (end != nm + len - 4 || k >= n) continue;
+            char *p = path_join(runs, nm);
+            char *row = p ? read_line(p) : NULL;
+            free(p);
+            if (!row) continue;
+            if (rows[k]) {
+                char note[600];
+                snprintf(note, sizeof note, "%s%s (in %s and %s)", ndoubled ? ", " : "", nm,
+                         dirs[owner[k]], dirs[i]);
+                if (ndoubled++ < 20) sb_add(&doubled, note, strlen(note));
+                free(row);
+                continue;
+            }
+            rows[k] = row;
+            owner[k] = (int)i;
+        }
+        closedir(dir);
+        free(runs);
+    }
+    for (size_t k = 0; k < n; k++)
+        if (!rows[k]) {
+            char idb[32];
+            snprintf(idb, sizeof idb, "%sr%0*zu", nmissing ? ", " : "", 4, k);
+            if (nmissing++ < 20) sb_add(&missing, idb, strlen(idb));
+        }
+    if (nmissing || ndoubled) {
+        cfii_msgf(msg,
+                  "the runs do not add up to the sweep of %zu runs:%s%zu missing%s%s%s; %zu "
+                  "doubled%s%s%s",
+                  n, " ", nmissing, nmissing ? " (" : "", nmissing ? missing.s : "",
+                  nmissing ? (nmissing > 20 ? ", ...)" : ")") : "", ndoubled, ndoubled ? " (" : "",
+                  ndoubled ? doubled.s : "", ndoubled ? (ndoubled > 20 ? ", ...)" : ")") : "");
+        rc = CFII_EBOUND;
+        goto out;
+    }
+    rc = CFII_ENOMEM;
+    if (!(outp = out ? cfii_strdup(out) : path_join(dirs[0], "summary.csv"))) goto out;
+    sbuf text = {0};
+    int bad = sb_add(&text, hdr, strlen(hdr));
+    for (size_t k = 0; k < n && !bad; k++)
+        bad = sb_add(&text, "\n", 1) || sb_add(&text, rows[k], strlen(rows[k]));
+    rc = CFII_EIO;
+    if (bad || write_atomic(outp, text.s)) {
+        cfii_msgf(msg, "cannot write %s: %s", outp, strerror(errno));
+        free(text.s);
+        goto out;
+    }
+    free(text.s);
+    cfii_msgf(msg, "%s", outp);
+    *nruns = n;
+    rc = CFII_OK;
+out:
+    for (size_t k = 0; rows && k < n; k++)
+        free(rows[k]);
+    free(rows);
+    free(owner);
+    free(hdr);
+    free(outp);
+    free(doubled.s);
+    free(missing.s);
+    return rc;
+}
