@@ -517,11 +517,20 @@ out:
 
 /* ------------------------------------------------------------ merge */
 
+/* Run k's id in a sweep of n runs, as sw_run_id writes it. */
+static void fmt_id(char *buf, size_t size, size_t n, size_t k)
+{
+    int width = 4;
+    for (size_t m = n ? n - 1 : 0; m >= 10000 && width < 20; m /= 10)
+        width++;
+    snprintf(buf, size, "r%0*zu", width, k);
+}
+
 cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *nruns, cfii_msg *msg)
 {
     cfii_status rc = CFII_EIO;
     char id[65] = "", *hdr = NULL, **rows = NULL, *outp = NULL;
-    int *owner = NULL;
+    int *owner = NULL, *dup = NULL;
     size_t n = 0;
     sbuf doubled = {0}, missing = {0};
     size_t ndoubled = 0, nmissing = 0;
@@ -548,7 +557,9 @@ cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *n
         }
     }
     rc = CFII_ENOMEM;
-    if (!(rows = calloc(n + 1, sizeof *rows)) || !(owner = calloc(n + 1, sizeof *owner))) goto out;
+    if (!(rows = calloc(n + 1, sizeof *rows)) || !(owner = calloc(n + 1, sizeof *owner)) ||
+        !(dup = calloc(n + 1, sizeof *dup)))
+        goto out;
     for (size_t i = 0; i < ndirs; i++) {
         char *runs = path_join(dirs[i], "runs");
         DIR *dir = runs ? opendir(runs) : NULL;
@@ -568,10 +579,9 @@ cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *n
             free(p);
             if (!row) continue;
             if (rows[k]) {
-                char note[600];
-                snprintf(note, sizeof note, "%s%s (in %s and %s)", ndoubled ? ", " : "", nm,
-                         dirs[owner[k]], dirs[i]);
-                if (ndoubled++ < 20) sb_add(&doubled, note, strlen(note));
+                /* Doubled: remember the second directory; listed in run order below. */
+                if (!dup[k]) ndoubled++;
+                dup[k] = (int)i + 1;
                 free(row);
                 continue;
             }
@@ -581,11 +591,20 @@ cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *n
         closedir(dir);
         free(runs);
     }
+    for (size_t k = 0, listed = 0; k < n; k++)
+        if (dup[k] && listed++ < 20) {
+            char note[600], idb[64];
+            fmt_id(idb, sizeof idb, n, k);
+            snprintf(note, sizeof note, "%s%s (in %.250s and %.250s)", listed > 1 ? ", " : "", idb,
+                     dirs[owner[k]], dirs[dup[k] - 1]);
+            sb_add(&doubled, note, strlen(note));
+        }
     for (size_t k = 0; k < n; k++)
         if (!rows[k]) {
-            char idb[32];
-            snprintf(idb, sizeof idb, "%sr%0*zu", nmissing ? ", " : "", 4, k);
-            if (nmissing++ < 20) sb_add(&missing, idb, strlen(idb));
+            char idb[64], note[80];
+            fmt_id(idb, sizeof idb, n, k);
+            snprintf(note, sizeof note, "%s%s", nmissing ? ", " : "", idb);
+            if (nmissing++ < 20) sb_add(&missing, note, strlen(note));
         }
     if (nmissing || ndoubled) {
         cfii_msgf(msg,
@@ -618,6 +637,7 @@ out:
         free(rows[k]);
     free(rows);
     free(owner);
+    free(dup);
     free(hdr);
     free(outp);
     free(doubled.s);

@@ -155,8 +155,8 @@ static void usv(const char *adaptation)
         ck_assert_double_le(run_max_abs(&r, u[j], 0, 30), lim[j]);
     double ex = run_max_abs(&r, "ex", 20, 30), ey = run_max_abs(&r, "ey", 20, 30);
     double ep = run_max_abs(&r, "epsi", 20, 30);
-    printf("usv, %s: max|ex|, |ey|, |epsi| on [20, 30]: %.4g %.4g %.4g (%ld steps)\n", adaptation, ex,
-           ey, ep, r.stats.steps);
+    printf("usv, %s: max|ex|, |ey|, |epsi| on [20, 30]: %.4g %.4g %.4g (%ld steps)\n", adaptation,
+           ex, ey, ep, r.stats.steps);
     ck_assert_double_lt(ex, 0.5);
     ck_assert_double_lt(ey, 0.2);
     ck_assert_double_lt(ep, 0.02);

@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# cfii sweep and cfii merge end to end on Example 1: a 16-run grid with 2 jobs;
+# the same sweep killed with SIGKILL part-way and resumed gives exactly the
+# same summary; shards in separate and in shared directories merge into it;
+# missing and doubled runs are named; SLURM's array variables choose the
+# shard; a failing run does not stop the others.
+#   tests/sweep.sh CFII SOURCE_DIR
+set -u
+cfii=$1
+src=$2
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+pass=0 fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+scn="$src/scenarios/example1.yaml"
+axes=(--set time.end=10 --grid controller.defaults.k=4,5,6,7 --grid controller.defaults.eps=1.5,1.8,2.1,2.4)
+# The summaries without the wall-time column, which differs between runs.
+strip() { python3 -c '
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+i = rows[0].index("wall_time_s")
+for r in rows: print(",".join(r[:i] + r[i + 1:]))' "$1"; }
+same() { [ "$(strip "$1")" = "$(strip "$2")" ]; }
+
+"$cfii" sweep "$scn" -d "$dir/full" "${axes[@]}" --jobs 2 -q && ok || bad "full sweep"
+[ "$(wc -l <"$dir/full/summary.csv")" = 17 ] && ok || bad "rows: $(wc -l <"$dir/full/summary.csv")"
+[ "$(grep -c ',ok,' "$dir/full/summary.csv")" = 16 ] && ok || bad "statuses: $(cut -d, -f4 "$dir/full/summary.csv" | sort | uniq -c)"
+head -n 1 "$dir/full/summary.csv" | grep -q '^run,controller.defaults.k,controller.defaults.eps,status,t_reached,s1.max_abs_e,' && ok || bad "header"
+# The paper's point (k = 5, eps = 1.5) is run r0004 and has its residual.
+grep -q '^r0004,5,1.5,ok,10,' "$dir/full/summary.csv" && ok || bad "r0004: $(grep ^r0004 "$dir/full/summary.csv")"
+
+# Kill part-way with SIGKILL (the whole process group), then resume.
+setsid "$cfii" sweep "$scn" -d "$dir/killed" "${axes[@]}" --jobs 2 -q &
+pid=$!
+for _ in $(seq 200); do
+    [ "$(ls "$dir/killed/runs" 2>/dev/null | grep -c '\.row$')" -ge 5 ] && break
+    sleep 0.05
+done
+kill -KILL -- -"$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+done_before=$(ls "$dir/killed/runs" | grep -c '\.row$')
+[ "$done_before" -ge 5 ] && [ "$done_before" -lt 16 ] && ok || bad "killed after $done_before runs"
+[ -e "$dir/killed/summary.csv" ] && bad "a summary exists after the kill" || ok
+"$cfii" sweep "$scn" -d "$dir/killed" "${axes[@]}" --jobs 2 2>"$dir/err" && ok || bad "resume: $(cat "$dir/err")"
+grep -q "were done already" "$dir/err" && ! grep -q " 0 were done already" "$dir/err" && ok || bad "resume skipped nothing: $(cat "$dir/err")"
+same "$dir/full/summary.csv" "$dir/killed/summary.csv" && ok || bad "resumed summary differs"
+ls "$dir/killed/runs" | grep -q 'tmp' && bad "temporary files left" || ok
+
+# Shards in separate directories, merged.
+for i in 1 2 3; do "$cfii" sweep "$scn" -d "$dir/s$i" "${axes[@]}" --shard "$i/3" --jobs 2 -q || bad "shard $i"; done
+[ -s "$dir/s2/summary-shard-2-of-3.csv" ] && ok || bad "shard summary"
+"$cfii" merge -o "$dir/merged.csv" "$dir/s1" "$dir/s2" "$dir/s3" -q && ok || bad "merge"
+same "$dir/full/summary.csv" "$dir/merged.csv" && ok || bad "merged summary differs"
+"$cfii" merge "$dir/s1" "$dir/s3" 2>"$dir/err"
+[ $? = 1 ] && grep -q "5 missing (r0001, r0004, r0007, r0010, r0013)" "$dir/err" && ok || bad "missing: $(cat "$dir/err")"
+cp -r "$dir/s1" "$dir/s1copy"
+"$cfii" merge -o "$dir/x.csv" "$dir/s1" "$dir/s1copy" "$dir/s2" "$dir/s3" 2>"$dir/err"
+[ $? = 1 ] && grep -q "6 doubled (r0000 (in " "$dir/err" && ok || bad "doubled: $(cat "$dir/err")"
+[ -e "$dir/x.csv" ] && bad "a summary written for an incomplete merge" || ok
+
+# Shards sharing one directory, chosen by SLURM's array variables.
+for id in 0 1 2 3; do
+    SLURM_ARRAY_TASK_ID=$id SLURM_ARRAY_TASK_MIN=0 SLURM_ARRAY_TASK_MAX=3 SLURM_ARRAY_TASK_COUNT=4 \
+        "$cfii" sweep "$scn" -d "$dir/shared" "${axes[@]}" --jobs 1 -q || bad "slurm task $id"
+done
+[ "$(wc -l <"$dir/shared/summary-shard-3-of-4.csv")" = 5 ] && ok || bad "slurm shard rows"
+"$cfii" merge "$dir/shared" -q && ok || bad "merge shared"
+same "$dir/full/summary.csv" "$dir/shared/summary.csv" && ok || bad "shared merge differs"
+
+# Another sweep in the same directory is refused.
+"$cfii" sweep "$scn" -d "$dir/full" --set time.end=10 --grid controller.defaults.k=4,5 -q 2>"$dir/err"
+[ $? = 2 ] && grep -q "holds another sweep" "$dir/err" && ok || bad "other sweep: $(cat "$dir/err")"
+
+# A failing run is recorded and does not stop the others; the exit status says so.
+"$cfii" sweep "$scn" -d "$dir/mixed" --set time.end=2 --grid controller.defaults.k=5,-1,6 -q 2>"$dir/err"
+[ $? = 1 ] && ok || bad "mixed exit"
+grep -q '^r0001,-1,invalid,.*k must be positive' "$dir/mixed/summary.csv" && ok || bad "invalid row: $(cat "$dir/mixed/summary.csv")"
+[ "$(grep -c ',ok,' "$dir/mixed/summary.csv")" = 2 ] && ok || bad "others"
+
+# Random axes: the same draws in every run of the sweep.
+"$cfii" sweep "$scn" -d "$dir/r1" --set time.end=1 --random plant.states.x11.init=0.5:1.5 --samples 4 --seed 3 -q && ok || bad "random"
+"$cfii" sweep "$scn" -d "$dir/r2" --set time.end=1 --random plant.states.x11.init=0.5:1.5 --samples 4 --seed 3 -q
+[ "$(cut -d, -f2 "$dir/r1/summary.csv")" = "$(cut -d, -f2 "$dir/r2/summary.csv")" ] && ok || bad "draws differ"
+
+# Usage errors.
+"$cfii" sweep "$scn" --grid controller.defaults.k=1,2 2>/dev/null; [ $? = 2 ] && ok || bad "no -d"
+"$cfii" sweep "$scn" -d "$dir/u" 2>/dev/null; [ $? = 2 ] && ok || bad "no axes"
+"$cfii" sweep "$scn" -d "$dir/u" --grid controller.nosuch=1,2 2>"$dir/err"; [ $? = 3 ] && grep -q "unknown key 'nosuch'" "$dir/err" && ok || bad "bad path: $(cat "$dir/err")"
+"$cfii" merge 2>/dev/null; [ $? = 2 ] && ok || bad "merge without dirs"
+echo "$pass passed, $fail failed"
+[ "$fail" = 0 ]
