@@ -21,3 +21,5 @@ add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots.sh $<TARGET_F
 set_tests_properties(bounds plots PROPERTIES TIMEOUT 0)
 add_test(NAME sweep_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 set_tests_properties(sweep_cli PROPERTIES TIMEOUT 0)
+add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm PROPERTIES TIMEOUT 0)
