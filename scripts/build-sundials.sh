@@ -20,8 +20,8 @@ work="$top/.deps/sundials-src"
 rm -rf "$work"
 mkdir -p "$work/lists/partial" "$work/parts"
 # The Debian archive and keyring of this machine's own apt sources.
-uri=$(sed -n 's/^URIs: *//p' /etc/apt/sources.list.d/*.sources 2>/dev/null | grep -v security | head -n 1)
-[ -n "$uri" ] || uri=$(sed -n 's/^deb \(\[[^]]*\] \)\{0,1\}\(http[^ ]*\) .*/\2/p' /etc/apt/sources.list 2>/dev/null | grep -v security | head -n 1)
+uri=$(sed -n 's/^URIs: *//p' /etc/apt/sources.list.d/*.sources 2>/dev/null | grep -v security | head -n 1 || true)
+[ -n "$uri" ] || uri=$(sed -n 's/^deb \(\[[^]]*\] \)\{0,1\}\(http[^ ]*\) .*/\2/p' /etc/apt/sources.list 2>/dev/null | grep -v security | head -n 1 || true)
 [ -n "$uri" ] || uri=http://deb.debian.org/debian
 cat >"$work/parts/src.sources" <<SRC
 Types: deb-src
