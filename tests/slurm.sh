@@ -18,10 +18,11 @@ finish() { echo "$pass passed, $fail failed"; [ "$fail" = 0 ]; exit $?; }
 if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
     echo "slurm: installing slurm-wlm and munge"
     export DEBIAN_FRONTEND=noninteractive
-    { apt-get update -qq && apt-get install -y -qq --no-install-recommends slurm-wlm munge; } >/dev/null 2>&1 ||
+    { apt-get update -qq && apt-get install -y -qq slurm-wlm munge; } >/dev/null 2>&1 ||
         { bad "cannot install slurm-wlm and munge"; finish; }
 fi
 [ -r /etc/munge/munge.key ] || { bad "no /etc/munge/munge.key"; finish; }
+getent hosts localhost >/dev/null || { bad "localhost does not resolve (no /etc/hosts?)"; finish; }
 
 tmp=$(mktemp -d /tmp/cfii-slurm.XXXXXX)
 chmod 755 "$tmp"
@@ -87,7 +88,7 @@ PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 CONF
 export SLURM_CONF="$tmp/slurm.conf"
 slurmctld -f "$SLURM_CONF" || { bad "slurmctld did not start"; finish; }
-slurmd -N localhost -f "$SLURM_CONF" || { bad "slurmd did not start"; finish; }
+slurmd -N localhost -f "$SLURM_CONF" || { bad "slurmd did not start: $(tail -5 "$tmp/slurmd.log" 2>/dev/null)"; finish; }
 for _ in $(seq 100); do [ "$(sinfo -h -o %T 2>/dev/null)" = idle ] && break; sleep 0.1; done
 [ "$(sinfo -h -o %T)" = idle ] && ok || { bad "the node is not idle: $(sinfo -h -o %T) $(tail -5 "$tmp/slurmctld.log")"; finish; }
 
@@ -96,8 +97,22 @@ axes=(--set time.end=10 --grid controller.defaults.k=4,5,6,7 --grid controller.d
 out="$tmp/out"
 mkdir -p "$out"
 cd "$tmp"
-CFII="$cfii" WAIT=1 "$src/scripts/slurm/submit.sh" 4 "$scn" "$out" "${axes[@]}" >"$tmp/submit.log" 2>&1 &&
-    ok || bad "the jobs failed: $(cat "$tmp/submit.log") $(cat "$tmp"/cfii-sweep_*.log 2>/dev/null | head -20)"
+CFII="$cfii" "$src/scripts/slurm/submit.sh" 4 "$scn" "$out" "${axes[@]}" >"$tmp/submit.log" 2>&1 &&
+    ok || { bad "submit: $(cat "$tmp/submit.log")"; finish; }
+# Wait for the jobs to leave the queue; a job that cannot run (node down or
+# drained) fails the test at once. The 10-minute cap only guards against a
+# hang: these jobs take seconds.
+for _ in $(seq 3000); do
+    q=$(squeue -h -o "%T %r" 2>/dev/null)
+    [ -z "$q" ] && break
+    if echo "$q" | grep -Eq "Down|Drained|NotAvail|Nodes required"; then
+        bad "a job cannot run: $q $(sinfo -h -o '%T %E')"
+        finish
+    fi
+    sleep 0.2
+done
+[ -z "$(squeue -h 2>/dev/null)" ] && ok || { bad "the jobs did not end: $(squeue -h)"; finish; }
+grep -q "array job" "$tmp/submit.log" && ok || bad "submit output: $(cat "$tmp/submit.log")"
 ls "$tmp"/cfii-sweep_*_*.log >/dev/null 2>&1 && [ "$(ls "$tmp"/cfii-sweep_*_*.log | wc -l)" = 4 ] && ok || bad "not 4 array tasks: $(ls "$tmp")"
 [ "$(ls "$out"/summary-shard-*-of-4.csv 2>/dev/null | wc -l)" = 4 ] && ok || bad "shard summaries: $(ls "$out")"
 [ -s "$out/summary.csv" ] && ok || bad "no merged summary: $(cat "$out"/merge_*.log 2>/dev/null)"
