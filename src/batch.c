@@ -15,19 +15,11 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "cfii/run.h"
 
 #define DEF_MAGIC "cfii-sweep 1"
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* ------------------------------------------------------------ CSV text */
 
@@ -186,13 +178,7 @@ static size_t split_row(const char *line, char **f, size_t max)
 
 static char *path_join(const char *dir, const char *name)
 {
-    size_t a = strlen(dir), b = strlen(name);
-    char *p = malloc(a + b + 2);
-    if (!p) return NULL;
-    memcpy(p, dir, a);
-    p[a] = '/';
-    memcpy(p + a + 1, name, b + 1);
-    return p;
+    return cfii_join(dir, "/", name);
 }
 
 static void row_path(const char *outdir, const sw_def *d, size_t k, const char *ext, char *buf,
@@ -312,7 +298,8 @@ static int child_run(const sw_def *d, size_t k, const char *outdir, char *const 
 
 static void progress_line(const bt_result *res, size_t done_now, size_t todo, double t0)
 {
-    double el = now() - t0, left = done_now ? el / (double)done_now * (double)(todo - done_now) : 0;
+    double el = cfii_now() - t0,
+           left = done_now ? el / (double)done_now * (double)(todo - done_now) : 0;
     fprintf(stderr, "\rcfii sweep: %zu/%zu done, %zu failed, about %.0f s left   ",
             res->skipped + done_now, res->total, res->failed, left);
 }
@@ -390,7 +377,7 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
     pid_t *pids = NULL;
     size_t *pidk = NULL;
     int jobs = o->jobs > 0 ? o->jobs : 1;
-    double t0 = now();
+    double t0 = cfii_now();
     memset(res, 0, sizeof *res);
     if (!(hdr = header(d, subnames, nsub))) goto out;
     if (!(runs = path_join(outdir, "runs")) || !(defp = path_join(outdir, "sweep.def"))) goto out;
@@ -502,7 +489,7 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
     if (o->progress && ntodo) fputc('\n', stderr);
     cfii_status rs = write_summary(d, outdir, hdr, o, res, msg);
     if (!rc) rc = rs;
-    res->wall_time = now() - t0;
+    res->wall_time = cfii_now() - t0;
 out:
     free(todo);
     free(pids);

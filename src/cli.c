@@ -73,6 +73,13 @@ static int usage_error(const char *fmt, const char *arg)
     return CFII_EUSAGE;
 }
 
+/* The usage error of getopt_long's ':' (missing value) or '?' (unknown option). */
+static int option_error(int c, char **av)
+{
+    return usage_error(c == ':' ? "option %s needs a value" : "unknown option '%s'",
+                       av[optind - 1]);
+}
+
 typedef struct opts {
     const char *cmd, *scenario, *output, *summary;
     char **sets;
@@ -263,11 +270,8 @@ static int cmd_sweep(int ac, char **av)
         case 'h':
             if (sw_parse_shard(optarg, &shard, &nshard, &msg)) rc = usage_error("%s", msg.text);
             break;
-        case ':':
-            rc = usage_error("option %s needs a value", av[optind - 1]);
-            break;
         default:
-            rc = usage_error("unknown option '%s'", av[optind - 1]);
+            rc = option_error(c, av);
             break;
         }
     }
@@ -367,10 +371,8 @@ static int cmd_merge(int ac, char **av)
             out = optarg;
         else if (c == 'q')
             quiet = 1;
-        else if (c == ':')
-            return usage_error("option %s needs a value", av[optind - 1]);
         else
-            return usage_error("unknown option '%s'", av[optind - 1]);
+            return option_error(c, av);
     }
     if (optind >= ac) return usage_error("%s", "merge needs at least one sweep directory");
     cfii_msg msg = {{0}};
@@ -452,11 +454,8 @@ int cli_main(int argc, char **argv)
             printf("cfii %s\n", CFII_VERSION);
             rc = 0;
             break;
-        case ':':
-            rc = usage_error("option %s needs a value", av[optind - 1]);
-            break;
         default:
-            rc = usage_error("unknown option '%s'", av[optind - 1]);
+            rc = option_error(c, av);
             break;
         }
     }

@@ -74,16 +74,6 @@ out:
     return rc;
 }
 
-static char *cat(const char *a, const char *b)
-{
-    size_t la = strlen(a), lb = strlen(b);
-    char *r = malloc(la + lb + 1);
-    if (!r) return NULL;
-    memcpy(r, a, la);
-    memcpy(r + la, b, lb + 1);
-    return r;
-}
-
 cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, out_run **out,
                      cfii_msg *msg)
 {
@@ -111,7 +101,7 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
         r->to_stdout = 1;
     } else if (csv_path) {
         if (!(r->final_name = cfii_strdup(csv_path))) goto out;
-        if (!(r->partial_name = cat(csv_path, ".partial"))) goto out;
+        if (!(r->partial_name = cfii_join(csv_path, "", ".partial"))) goto out;
         if (!(r->f = fopen(r->partial_name, "w"))) {
             cfii_msgf(msg, "cannot write %s: %s", r->partial_name, strerror(errno));
             rc = CFII_EIO;
@@ -311,7 +301,7 @@ double out_t_reached(const out_run *r)
 cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta, cfii_msg *msg)
 {
     const scn_scenario *s = r->s;
-    char *tmp = cat(path, ".partial");
+    char *tmp = cfii_join(path, "", ".partial");
     if (!tmp) return CFII_ENOMEM;
     FILE *f = fopen(tmp, "w");
     if (!f) {

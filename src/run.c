@@ -8,17 +8,9 @@
 
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "cfii/closedloop.h"
 #include "cfii/scenario.h"
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 typedef struct progress {
     out_run *r;
@@ -31,7 +23,7 @@ static cfii_status on_output(void *ud, double t, const double *y, cfii_msg *msg)
     progress *p = ud;
     cfii_status rc = out_row(p->r, t, y, msg);
     if (p->tty) {
-        double w = now();
+        double w = cfii_now();
         if (w - p->last > 0.1 || t >= p->tend) {
             int width = 40, done = (int)(width * (t - p->t0) / (p->tend - p->t0));
             fprintf(p->tty, "\r[%.*s%*s] t = %.4g / %.4g", done,
@@ -48,7 +40,7 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
     scn_scenario *s = NULL;
     cl_model *m = NULL;
     out_run *r = NULL;
-    double w0 = now();
+    double w0 = cfii_now();
     memset(out, 0, sizeof *out);
     cfii_status rc = scn_load(scenario, sets, nsets, &s, &out->msg);
     if (rc) goto done;
@@ -77,7 +69,7 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
         rc = rc_close;
         out->msg = cmsg;
     }
-    out->wall_time = now() - w0;
+    out->wall_time = cfii_now() - w0;
     out->t_reached = out_t_reached(r);
     for (size_t j = 0; j < s->nsub; j++)
         out_metrics(r, j, &out->metrics[j]);
@@ -95,7 +87,7 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
     if (out_csv_name(r) && !(out->csv_name = cfii_strdup(out_csv_name(r)))) rc = CFII_ENOMEM;
     if (!rc) rc = rc_bound;
 done:
-    if (!out->wall_time) out->wall_time = now() - w0;
+    if (!out->wall_time) out->wall_time = cfii_now() - w0;
     out->status = rc;
     out_free(r);
     cl_free(m);

@@ -8,14 +8,7 @@ src=$2
 cb="$src/scripts/check_bounds.py"
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-expect() { # want, description, command...
-    local want=$1 what=$2; shift 2
-    "$@" >"$dir/out" 2>&1; local rc=$?
-    [ "$rc" = "$want" ] && ok || bad "$what: exit $rc, want $want: $(cat "$dir/out")"
-}
+. "$(dirname "$0")/lib.sh"
 "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/e1.csv" || bad "run example1"
 expect 0 "the paper's bound holds" python3 "$cb" "$dir/e1.csv" --signal s1.e --after 10 --max-abs 0.02
 grep -q "holds: the largest is 0.0114" "$dir/out" && ok || bad "holds message: $(cat "$dir/out")"
@@ -29,9 +22,8 @@ expect 0 "the same before the spike" python3 "$cb" "$dir/other.csv" --time time 
 printf 't,e\n0,0.001\n1,nan\n' >"$dir/nan.csv"
 expect 1 "NaN breaks the bound" python3 "$cb" "$dir/nan.csv" --signal e --max-abs 1
 expect 2 "unknown column" python3 "$cb" "$dir/e1.csv" --signal s9.e --max-abs 1
-grep -q "has no column 's9.e'" "$dir/out" && ok || bad "column message: $(cat "$dir/out")"
+grep -q "has no column 's9.e'" "$dir/err" && ok || bad "column message: $(cat "$dir/out")"
 expect 2 "empty window" python3 "$cb" "$dir/e1.csv" --signal s1.e --after 30 --max-abs 1
 expect 2 "missing file" python3 "$cb" "$dir/none.csv" --signal s1.e --max-abs 1
 expect 2 "no bound given" python3 "$cb" "$dir/e1.csv" --signal s1.e
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish

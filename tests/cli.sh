@@ -7,16 +7,9 @@ cfii=$1
 src=$2
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-expect_rc() { # want, description, command...
-    local want=$1 what=$2; shift 2
-    "$@" >"$dir/out" 2>"$dir/err"; local rc=$?
-    if [ "$rc" = "$want" ]; then ok; else bad "$what: exit $rc, want $want: $(head -c 400 "$dir/err")"; fi
-}
+. "$(dirname "$0")/lib.sh"
 
-expect_rc 0 "run example1" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/e1.csv" --summary "$dir/e1.json" -q
+expect 0 "run example1" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/e1.csv" --summary "$dir/e1.json" -q
 want_header="t,x11,x12,x21,x22,d1,d2,s1.yr,s1.y,s1.e,s1.v,s1.u,s1.w,s1.chihat,s1.est1_1,s1.dhat2,s2.yr,s2.y,s2.e,s2.v,s2.u,s2.w,s2.chihat,s2.est2_1,s2.dhat1"
 if [ "$(head -n 1 "$dir/e1.csv")" = "$want_header" ]; then ok; else bad "header: $(head -n 1 "$dir/e1.csv")"; fi
 rows=$(($(wc -l <"$dir/e1.csv") - 1))
@@ -26,39 +19,38 @@ if grep -q '"status": "ok"' "$dir/e1.json" && grep -q '"scenario_sha256": "[0-9a
 if python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['subsystems']['s1']['max_abs_e_after_settle'] <= 0.02 and d['solver']['steps'] > 0" "$dir/e1.json"; then ok; else bad "summary metrics"; fi
 [ -e "$dir/e1.csv.partial" ] && bad "partial file left behind" || ok
 
-expect_rc 1 "tightened bound" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/t.csv" -q --set expect.0.max_abs=0.001
+expect 1 "tightened bound" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/t.csv" -q --set expect.0.max_abs=0.001
 grep -q "bound failed: |s1.e| reaches" "$dir/err" && ok || bad "bound message: $(cat "$dir/err")"
 [ -e "$dir/t.csv" ] && ok || bad "a complete run with a failed bound keeps its CSV"
 
-expect_rc 1 "bound on a column" "$cfii" run "$src/scenarios/example1.yaml" -o - -q --set time.end=12 --set expect.1.max_abs=1e-6
+expect 1 "bound on a column" "$cfii" run "$src/scenarios/example1.yaml" -o - -q --set time.end=12 --set expect.1.max_abs=1e-6
 [ "$(wc -l <"$dir/out")" = 1202 ] && ok || bad "stdout CSV rows: $(wc -l <"$dir/out")"
 
-expect_rc 0 "check" "$cfii" check "$src/scenarios/example1.yaml"
+expect 0 "check" "$cfii" check "$src/scenarios/example1.yaml"
 grep -q "is valid" "$dir/out" && ok || bad "check output: $(cat "$dir/out")"
-expect_rc 0 "help" "$cfii" --help
+expect 0 "help" "$cfii" --help
 grep -q "Exit status" "$dir/out" && ok || bad "help text"
-expect_rc 0 "version" "$cfii" --version
+expect 0 "version" "$cfii" --version
 
-expect_rc 2 "no command" "$cfii"
-expect_rc 2 "unknown command" "$cfii" frobnicate x.yaml
-expect_rc 2 "no scenario" "$cfii" run
-expect_rc 2 "two scenarios" "$cfii" run a.yaml b.yaml
-expect_rc 2 "unknown option" "$cfii" run --frobnicate "$src/scenarios/example1.yaml"
-expect_rc 2 "missing option value" "$cfii" run "$src/scenarios/example1.yaml" -o
-expect_rc 2 "malformed --set" "$cfii" run "$src/scenarios/example1.yaml" --set novalue
+expect 2 "no command" "$cfii"
+expect 2 "unknown command" "$cfii" frobnicate x.yaml
+expect 2 "no scenario" "$cfii" run
+expect 2 "two scenarios" "$cfii" run a.yaml b.yaml
+expect 2 "unknown option" "$cfii" run --frobnicate "$src/scenarios/example1.yaml"
+expect 2 "missing option value" "$cfii" run "$src/scenarios/example1.yaml" -o
+expect 2 "malformed --set" "$cfii" run "$src/scenarios/example1.yaml" --set novalue
 grep -q "^cfii: " "$dir/err" && ok || bad "usage messages start with cfii:"
 
-expect_rc 3 "invalid scenario" "$cfii" check "$src/tests/data/bad/04-duplicate-key.yaml"
+expect 3 "invalid scenario" "$cfii" check "$src/tests/data/bad/04-duplicate-key.yaml"
 grep -q "04-duplicate-key.yaml:19:3: duplicate key 'tau'" "$dir/err" && ok || bad "message: $(cat "$dir/err")"
-expect_rc 3 "bad --set value" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/x.csv" --set controller.tau=-2
+expect 3 "bad --set value" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/x.csv" --set controller.tau=-2
 [ -e "$dir/x.csv" ] || [ -e "$dir/x.csv.partial" ] && bad "output written for an invalid scenario" || ok
-expect_rc 5 "missing file" "$cfii" run "$dir/none.yaml" -o "$dir/none.csv"
-expect_rc 5 "unwritable output" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/no/such/dir/x.csv"
+expect 5 "missing file" "$cfii" run "$dir/none.yaml" -o "$dir/none.csv"
+expect 5 "unwritable output" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/no/such/dir/x.csv"
 
-expect_rc 4 "solver failure" "$cfii" run "$src/tests/data/blowup.yaml" -o "$dir/b.csv"
+expect 4 "solver failure" "$cfii" run "$src/tests/data/blowup.yaml" -o "$dir/b.csv"
 [ -e "$dir/b.csv" ] && bad "final name used for a failed run" || ok
 [ -s "$dir/b.csv.partial" ] && ok || bad "partial CSV not kept"
 grep -q "b.csv.partial" "$dir/err" && ok || bad "partial file not named: $(cat "$dir/err")"
 
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish

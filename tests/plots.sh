@@ -8,13 +8,10 @@ src=$2
 py="$src/.venv/bin/python"
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+. "$(dirname "$0")/lib.sh"
 if [ ! -x "$py" ]; then
-    echo "FAIL: no $py: run scripts/setup-debian.sh"
-    echo "0 passed, 1 failed"
-    exit 1
+    bad "no $py: run scripts/setup-debian.sh"
+    finish
 fi
 mkdir -p "$dir/csv"
 "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/csv/example1.csv" && ok || bad "example1"
@@ -41,5 +38,4 @@ done
 # A missing column is a clear error, not a traceback.
 "$py" "$src/scripts/plot.py" "$dir/csv/example1.csv" nosuch -o "$dir/x.png" 2>"$dir/err"
 [ $? != 0 ] && grep -q "has no column 'nosuch'" "$dir/err" && ok || bad "missing column: $(cat "$dir/err")"
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish

@@ -10,10 +10,7 @@
 set -u
 cfii=$(readlink -f "$1")
 src=$(readlink -f "$2")
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-finish() { echo "$pass passed, $fail failed"; [ "$fail" = 0 ]; exit $?; }
+. "$src/tests/lib.sh"
 
 if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
     echo "slurm: installing slurm-wlm and munge"
@@ -118,12 +115,7 @@ ls "$tmp"/cfii-sweep_*_*.log >/dev/null 2>&1 && [ "$(ls "$tmp"/cfii-sweep_*_*.lo
 [ -s "$out/summary.csv" ] && ok || bad "no merged summary: $(cat "$out"/merge_*.log 2>/dev/null)"
 
 "$cfii" sweep "$scn" -d "$tmp/local" "${axes[@]}" --jobs 2 -q || bad "local sweep"
-strip() { python3 -c '
-import csv, sys
-rows = list(csv.reader(open(sys.argv[1])))
-i = rows[0].index("wall_time_s")
-for r in rows: print(",".join(r[:i] + r[i + 1:]))' "$1"; }
-[ "$(strip "$out/summary.csv")" = "$(strip "$tmp/local/summary.csv")" ] && ok || bad "the merged summary differs from the local sweep's"
+[ "$(strip_wall "$out/summary.csv")" = "$(strip_wall "$tmp/local/summary.csv")" ] && ok || bad "the merged summary differs from the local sweep's"
 [ "$(wc -l <"$out/summary.csv")" = 17 ] && ok || bad "rows: $(wc -l <"$out/summary.csv")"
 cd /
 finish

@@ -10,18 +10,11 @@ cfii=$1
 src=$2
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
-pass=0 fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+. "$(dirname "$0")/lib.sh"
 scn="$src/scenarios/example1.yaml"
 axes=(--set time.end=10 --grid controller.defaults.k=4,5,6,7 --grid controller.defaults.eps=1.5,1.8,2.1,2.4)
 # The summaries without the wall-time column, which differs between runs.
-strip() { python3 -c '
-import csv, sys
-rows = list(csv.reader(open(sys.argv[1])))
-i = rows[0].index("wall_time_s")
-for r in rows: print(",".join(r[:i] + r[i + 1:]))' "$1"; }
-same() { [ "$(strip "$1")" = "$(strip "$2")" ]; }
+same() { [ "$(strip_wall "$1")" = "$(strip_wall "$2")" ]; }
 
 "$cfii" sweep "$scn" -d "$dir/full" "${axes[@]}" --jobs 2 -q && ok || bad "full sweep"
 [ "$(wc -l <"$dir/full/summary.csv")" = 17 ] && ok || bad "rows: $(wc -l <"$dir/full/summary.csv")"
@@ -78,6 +71,11 @@ same "$dir/full/summary.csv" "$dir/shared/summary.csv" && ok || bad "shared merg
 grep -q '^r0001,-1,invalid,.*k must be positive' "$dir/mixed/summary.csv" && ok || bad "invalid row: $(cat "$dir/mixed/summary.csv")"
 [ "$(grep -c ',ok,' "$dir/mixed/summary.csv")" = 2 ] && ok || bad "others"
 
+# --keep-csv keeps each run's CSV, complete, beside its row.
+"$cfii" sweep "$scn" -d "$dir/keep" --set time.end=1 --grid controller.defaults.k=5,6 --keep-csv -q 2>/dev/null
+[ "$(wc -l <"$dir/keep/runs/r0001.csv")" = 102 ] && ok || bad "kept CSV: $(ls "$dir/keep/runs")"
+ls "$dir/full/runs" | grep -q '\.csv$' && bad "CSV kept without --keep-csv" || ok
+
 # Random axes: the same draws in every run of the sweep.
 "$cfii" sweep "$scn" -d "$dir/r1" --set time.end=1 --random plant.states.x11.init=0.5:1.5 --samples 4 --seed 3 -q && ok || bad "random"
 "$cfii" sweep "$scn" -d "$dir/r2" --set time.end=1 --random plant.states.x11.init=0.5:1.5 --samples 4 --seed 3 -q
@@ -88,5 +86,4 @@ grep -q '^r0001,-1,invalid,.*k must be positive' "$dir/mixed/summary.csv" && ok 
 "$cfii" sweep "$scn" -d "$dir/u" 2>/dev/null; [ $? = 2 ] && ok || bad "no axes"
 "$cfii" sweep "$scn" -d "$dir/u" --grid controller.nosuch=1,2 2>"$dir/err"; [ $? = 3 ] && grep -q "unknown key 'nosuch'" "$dir/err" && ok || bad "bad path: $(cat "$dir/err")"
 "$cfii" merge 2>/dev/null; [ $? = 2 ] && ok || bad "merge without dirs"
-echo "$pass passed, $fail failed"
-[ "$fail" = 0 ]
+finish

@@ -1,6 +1,7 @@
 /*
- * error.h: the one status enum of cfii, its string table and exit codes, and
- * the message buffer that carries a human-readable explanation of a failure.
+ * error.h: the one status enum of cfii, its string table and exit codes, the
+ * message buffer that carries a human-readable explanation of a failure, and
+ * the few string and clock helpers every module shares.
  */
 #ifndef CFII_ERROR_H
 #define CFII_ERROR_H
@@ -44,5 +45,11 @@ void cfii_warnings_clear(cfii_warnings *w);
 
 /* strdup that reports failure as NULL (C11 has no strdup). */
 char *cfii_strdup(const char *s);
+
+/* a + sep + b as a new string, or NULL. */
+char *cfii_join(const char *a, const char *sep, const char *b);
+
+/* Seconds of a monotonic clock. */
+double cfii_now(void);
 
 #endif
