@@ -272,7 +272,7 @@ static int child_run(const sw_def *d, size_t k, const char *outdir, char *const 
     size_t nsets = 0;
     if (sw_run_sets(d, k, &sets, &nsets)) return CFII_ENOMEM;
     row_path(outdir, d, k, ".csv", csvp, sizeof csvp);
-    run_opts ro = {o->keep_csv ? csvp : NULL, NULL, o->version, NULL, 0};
+    run_opts ro = {o->keep_csv ? csvp : NULL, NULL, o->version, NULL, 0, NULL};
     run_outcome r;
     run_file(d->scenario, sets, nsets, &ro, &r);
     sw_free_sets(sets, nsets);
@@ -432,7 +432,15 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
 
     size_t next = 0, active = 0, done = 0;
     rc = CFII_OK;
+    int stopping = 0;
     while (next < ntodo || active) {
+        if (!stopping && o->stop && *o->stop) {
+            /* Interrupted: start nothing more, end the running ones. */
+            stopping = 1;
+            next = ntodo;
+            for (int j = 0; j < jobs; j++)
+                if (pids[j]) kill(pids[j], SIGTERM);
+        }
         while (next < ntodo && active < (size_t)jobs) {
             size_t k = todo[next++];
             fflush(NULL);
@@ -443,7 +451,12 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
                 next = ntodo;
                 break;
             }
-            if (pid == 0) _exit(child_run(d, k, outdir, subnames, nsub, o));
+            if (pid == 0) {
+                /* A run dies with the signals the sweep itself catches. */
+                signal(SIGINT, SIG_DFL);
+                signal(SIGTERM, SIG_DFL);
+                _exit(child_run(d, k, outdir, subnames, nsub, o));
+            }
             size_t slot = 0;
             while (pids[slot])
                 slot++;
@@ -470,6 +483,7 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
         char rp[4096];
         row_path(outdir, d, k, ".row", rp, sizeof rp);
         char *row = read_line(rp);
+        if (!row && stopping) continue; /* ended by the interruption: not a result */
         if (!row) {
             /* The run's process died without a result: record that. */
             char why[128];
@@ -487,6 +501,14 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
         if (o->progress) progress_line(res, done, ntodo, t0);
     }
     if (o->progress && ntodo) fputc('\n', stderr);
+    if (stopping) {
+        cfii_msgf(msg, "interrupted: the finished runs are kept in %s; rerun the same sweep to "
+                       "resume",
+                  runs);
+        clean_tmp(runs);
+        rc = CFII_EINTR;
+        goto out;
+    }
     cfii_status rs = write_summary(d, outdir, hdr, o, res, msg);
     if (!rc) rc = rs;
     res->wall_time = cfii_now() - t0;

@@ -6,6 +6,7 @@
 #include "cfii/cli.h"
 
 #include <getopt.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -87,6 +88,29 @@ typedef struct opts {
     int quiet;
 } opts;
 
+/* SIGINT and SIGTERM: set the flag the runs poll; the CLI exits 128 + signal. */
+static volatile int interrupted;
+
+static void on_signal(int sig)
+{
+    interrupted = sig;
+}
+
+static void catch_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
+static int exit_status(cfii_status rc)
+{
+    return rc == CFII_EINTR ? 128 + (interrupted ? interrupted : SIGINT) : (int)rc;
+}
+
 static char *default_output(const char *scenario)
 {
     const char *base = strrchr(scenario, '/');
@@ -139,14 +163,16 @@ static int cmd_run(const opts *o)
         fprintf(stderr, "cfii: out of memory\n");
         return CFII_ENOMEM;
     }
-    run_opts ro = {csv, o->summary, CFII_VERSION, stderr, !o->quiet && isatty(2)};
+    catch_signals();
+    run_opts ro = {csv, o->summary, CFII_VERSION, stderr, !o->quiet && isatty(2), &interrupted};
     run_outcome res;
     run_file(o->scenario, o->sets, o->nsets, &ro, &res);
     cfii_status rc = res.status;
-    if (rc == CFII_ESOLVER) {
+    if (rc == CFII_ESOLVER || rc == CFII_EINTR) {
         fprintf(stderr, "cfii: %s\n", res.msg.text);
         if (res.csv_name)
-            fprintf(stderr, "cfii: the samples up to the failure are in %s\n", res.csv_name);
+            fprintf(stderr, "cfii: the samples up to %s are in %s\n",
+                    rc == CFII_EINTR ? "the interruption" : "the failure", res.csv_name);
     } else if (rc && rc != CFII_EBOUND) {
         fprintf(stderr, "cfii: %s\n", res.msg.text[0] ? res.msg.text : cfii_status_str(rc));
     } else if (!o->quiet) {
@@ -156,7 +182,7 @@ static int cmd_run(const opts *o)
     }
     run_outcome_clear(&res);
     free(csv);
-    return (int)rc;
+    return exit_status(rc);
 }
 
 /* Adds an override to a NULL-terminated argument list, checking its syntax. */
@@ -330,6 +356,8 @@ static int cmd_sweep(int ac, char **av)
     for (size_t j = 0; j < s->nsub; j++)
         names[j] = s->subs[j].name;
     bt_result res;
+    catch_signals();
+    bo.stop = &interrupted;
     rc = bt_sweep(d, dir, names, s->nsub, &bo, &res, &msg);
     free(names);
     if (rc) goto fail;
@@ -354,7 +382,7 @@ out:
     }
     free(axes);
     free(sets);
-    return rc;
+    return exit_status(rc);
 }
 
 static int cmd_merge(int ac, char **av)

@@ -18,6 +18,7 @@ static const char *const status_names[CFII_NSTATUS] = {
     [CFII_ESOLVER] = "solver failure",
     [CFII_EIO] = "I/O error",
     [CFII_ENOMEM] = "out of memory",
+    [CFII_EINTR] = "interrupted",
 };
 
 const char *cfii_status_str(cfii_status st)

@@ -16,12 +16,17 @@ typedef struct progress {
     out_run *r;
     FILE *tty; /* NULL: no bar */
     double t0, tend, last;
+    const volatile int *stop;
 } progress;
 
 static cfii_status on_output(void *ud, double t, const double *y, cfii_msg *msg)
 {
     progress *p = ud;
     cfii_status rc = out_row(p->r, t, y, msg);
+    if (!rc && p->stop && *p->stop) {
+        cfii_msgf(msg, "interrupted at t = %.9g", t);
+        rc = CFII_EINTR;
+    }
     if (p->tty) {
         double w = cfii_now();
         if (w - p->last > 0.1 || t >= p->tend) {
@@ -56,14 +61,13 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
     for (size_t j = 0; j < s->nsub; j++)
         if (!(out->subnames[j] = cfii_strdup(s->subs[j].name))) goto done;
 
-    progress p = {r, o->progress ? o->diag : NULL, s->t0, s->tend, 0};
+    progress p = {r, o->progress ? o->diag : NULL, s->t0, s->tend, 0, o->stop};
     rc = integ_run(m, s, on_output, &p, &out->stats, &out->msg);
     if (p.tty) fputc('\n', p.tty);
     cfii_msg cmsg;
-    cfii_status rc_close = out_close(r,
-                                     rc == CFII_OK        ? OUT_COMMIT
-                                     : rc == CFII_ESOLVER ? OUT_KEEP_PARTIAL
-                                                          : OUT_DISCARD,
+    cfii_status rc_close = out_close(r, rc == CFII_OK                           ? OUT_COMMIT
+                                        : rc == CFII_ESOLVER || rc == CFII_EINTR ? OUT_KEEP_PARTIAL
+                                                                                 : OUT_DISCARD,
                                      &cmsg);
     if (!rc && rc_close) {
         rc = rc_close;

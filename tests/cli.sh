@@ -53,4 +53,27 @@ expect 4 "solver failure" "$cfii" run "$src/tests/data/blowup.yaml" -o "$dir/b.c
 [ -s "$dir/b.csv.partial" ] && ok || bad "partial CSV not kept"
 grep -q "b.csv.partial" "$dir/err" && ok || bad "partial file not named: $(cat "$dir/err")"
 
+# Interrupted runs: SIGINT and SIGTERM stop cleanly, keeping the CSV so far
+# under its partial name (exit 128 + signal); SIGKILL leaves no final name.
+long=(--set time.end=100000 --set time.step=1)
+for sig in INT TERM KILL; do
+    rm -f "$dir/long.csv" "$dir/long.csv.partial"
+    "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/long.csv" -q "${long[@]}" 2>"$dir/err" &
+    pid=$!
+    for _ in $(seq 100); do [ "$( { wc -l <"$dir/long.csv.partial"; } 2>/dev/null || echo 0)" -ge 3 ] && break; sleep 0.05; done
+    kill -"$sig" "$pid"
+    wait "$pid"
+    rc=$?
+    want=$((128 + $(kill -l "$sig")))
+    [ "$rc" = "$want" ] && ok || bad "SIG$sig: exit $rc, want $want: $(cat "$dir/err")"
+    [ -e "$dir/long.csv" ] && bad "SIG$sig: the final name exists" || ok
+    [ -s "$dir/long.csv.partial" ] && ok || bad "SIG$sig: no partial CSV"
+    if [ "$sig" != KILL ]; then
+        grep -q "interrupted at t = " "$dir/err" && grep -q "long.csv.partial" "$dir/err" && ok || bad "SIG$sig message: $(cat "$dir/err")"
+        # every row of the partial file is complete
+        awk -F, 'NR == 1 { n = NF } NF != n { exit 1 }' "$dir/long.csv.partial" && ok || bad "SIG$sig: a torn row"
+    fi
+done
+ls "$dir" | grep -q "tmp" && bad "temporary files left: $(ls "$dir")" || ok
+
 finish

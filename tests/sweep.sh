@@ -81,6 +81,18 @@ ls "$dir/full/runs" | grep -q '\.csv$' && bad "CSV kept without --keep-csv" || o
 "$cfii" sweep "$scn" -d "$dir/r2" --set time.end=1 --random plant.states.x11.init=0.5:1.5 --samples 4 --seed 3 -q
 [ "$(cut -d, -f2 "$dir/r1/summary.csv")" = "$(cut -d, -f2 "$dir/r2/summary.csv")" ] && ok || bad "draws differ"
 
+# SIGTERM stops a sweep: finished runs kept, no summary, no temporary files, exit 143.
+"$cfii" sweep "$scn" -d "$dir/term" --set time.end=20 --grid controller.defaults.k=4,5,6,7,8,4.5,5.5,6.5 --jobs 2 -q 2>"$dir/err" &
+pid=$!
+for _ in $(seq 200); do [ "$(ls "$dir/term/runs" 2>/dev/null | grep -c '\.row$')" -ge 2 ] && break; sleep 0.05; done
+kill -TERM "$pid"
+wait "$pid"
+rc=$?
+[ "$rc" = 143 ] && ok || bad "sweep SIGTERM: exit $rc: $(cat "$dir/err")"
+[ -e "$dir/term/summary.csv" ] && bad "a summary after SIGTERM" || ok
+ls "$dir/term/runs" | grep -q tmp && bad "temporary files after SIGTERM" || ok
+grep -q "interrupted" "$dir/err" && ok || bad "SIGTERM message: $(cat "$dir/err")"
+
 # Usage errors.
 "$cfii" sweep "$scn" --grid controller.defaults.k=1,2 2>/dev/null; [ $? = 2 ] && ok || bad "no -d"
 "$cfii" sweep "$scn" -d "$dir/u" 2>/dev/null; [ $? = 2 ] && ok || bad "no axes"

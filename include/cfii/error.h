@@ -17,6 +17,7 @@ typedef enum cfii_status {
     CFII_ESOLVER = 4,   /* the integrator failed; partial results kept */
     CFII_EIO = 5,       /* a file could not be read or written */
     CFII_ENOMEM = 6,    /* out of memory */
+    CFII_EINTR = 7,     /* interrupted by SIGINT or SIGTERM (the CLI exits 128 + signal) */
     CFII_NSTATUS
 } cfii_status;
 
