@@ -502,8 +502,9 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
     }
     if (o->progress && ntodo) fputc('\n', stderr);
     if (stopping) {
-        cfii_msgf(msg, "interrupted: the finished runs are kept in %s; rerun the same sweep to "
-                       "resume",
+        cfii_msgf(msg,
+                  "interrupted: the finished runs are kept in %s; rerun the same sweep to "
+                  "resume",
                   runs);
         clean_tmp(runs);
         rc = CFII_EINTR;

@@ -21,10 +21,44 @@ typedef struct sym {
     unsigned cls;
 } sym;
 
+/* Names in insertion order, found through an open-addressing hash table of
+ * indices (1-based; 0 is empty), so that large scenarios stay linear. */
 struct expr_symtab {
     sym *syms;
     size_t n, cap;
+    size_t *slots;
+    size_t nslots; /* a power of two, at least twice n */
 };
+
+static size_t hash_name(const char *s)
+{
+    size_t h = 1469598103934665603ULL;
+    for (; *s; s++)
+        h = (h ^ (unsigned char)*s) * 1099511628211ULL;
+    return h;
+}
+
+/* The slot of name: where it is, or the empty slot where it would go. */
+static size_t find_slot(const expr_symtab *st, const char *name)
+{
+    size_t mask = st->nslots - 1, i = hash_name(name) & mask;
+    while (st->slots[i] && strcmp(st->syms[st->slots[i] - 1].name, name))
+        i = (i + 1) & mask;
+    return i;
+}
+
+static cfii_status grow_slots(expr_symtab *st)
+{
+    size_t ns = st->nslots ? 2 * st->nslots : 64;
+    size_t *slots = calloc(ns, sizeof *slots);
+    if (!slots) return CFII_ENOMEM;
+    free(st->slots);
+    st->slots = slots;
+    st->nslots = ns;
+    for (size_t k = 0; k < st->n; k++)
+        st->slots[find_slot(st, st->syms[k].name)] = k + 1;
+    return CFII_OK;
+}
 
 struct expr {
     muParserHandle_t h;
@@ -93,23 +127,23 @@ void expr_symtab_free(expr_symtab *st)
     for (size_t i = 0; i < st->n; i++)
         free(st->syms[i].name);
     free(st->syms);
+    free(st->slots);
     free(st);
 }
 
 double *expr_symtab_lookup(const expr_symtab *st, const char *name, unsigned *cls)
 {
-    for (size_t i = 0; i < st->n; i++)
-        if (!strcmp(st->syms[i].name, name)) {
-            if (cls) *cls = st->syms[i].cls;
-            return st->syms[i].ptr;
-        }
-    return NULL;
+    if (!st->nslots) return NULL;
+    size_t k = st->slots[find_slot(st, name)];
+    if (!k) return NULL;
+    if (cls) *cls = st->syms[k - 1].cls;
+    return st->syms[k - 1].ptr;
 }
 
 void expr_symtab_set_class(expr_symtab *st, const char *name, unsigned cls)
 {
-    for (size_t i = 0; i < st->n; i++)
-        if (!strcmp(st->syms[i].name, name)) st->syms[i].cls = cls;
+    size_t k = st->nslots ? st->slots[find_slot(st, name)] : 0;
+    if (k) st->syms[k - 1].cls = cls;
 }
 
 cfii_status expr_symtab_add(expr_symtab *st, const char *name, double *ptr, unsigned cls,
@@ -135,9 +169,11 @@ cfii_status expr_symtab_add(expr_symtab *st, const char *name, double *ptr, unsi
         st->syms = p;
         st->cap = cap;
     }
+    if (2 * (st->n + 1) > st->nslots && grow_slots(st)) return CFII_ENOMEM;
     char *s = cfii_strdup(name);
     if (!s) return CFII_ENOMEM;
     st->syms[st->n++] = (sym){s, ptr, cls};
+    st->slots[find_slot(st, name)] = st->n;
     return CFII_OK;
 }
 

@@ -63,11 +63,13 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
 
     progress p = {r, o->progress ? o->diag : NULL, s->t0, s->tend, 0, o->stop};
     rc = integ_run(m, s, on_output, &p, &out->stats, &out->msg);
+    if (rc == CFII_ESOLVER || rc == CFII_EINTR) cfii_msg_prefix(&out->msg, "%s: ", scenario);
     if (p.tty) fputc('\n', p.tty);
     cfii_msg cmsg;
-    cfii_status rc_close = out_close(r, rc == CFII_OK                           ? OUT_COMMIT
-                                        : rc == CFII_ESOLVER || rc == CFII_EINTR ? OUT_KEEP_PARTIAL
-                                                                                 : OUT_DISCARD,
+    cfii_status rc_close = out_close(r,
+                                     rc == CFII_OK                            ? OUT_COMMIT
+                                     : rc == CFII_ESOLVER || rc == CFII_EINTR ? OUT_KEEP_PARTIAL
+                                                                              : OUT_DISCARD,
                                      &cmsg);
     if (!rc && rc_close) {
         rc = rc_close;

@@ -219,20 +219,49 @@ static cfii_status get_map(rd *r, yaml_node_t *n, const char *what, const char *
     return CFII_OK;
 }
 
-/* Checks that a name-keyed mapping has scalar, unique keys. */
+typedef struct named {
+    const char *name;
+    size_t index;
+} named;
+
+static int cmp_named(const void *a, const void *b)
+{
+    const named *x = a, *y = b;
+    int c = strcmp(x->name, y->name);
+    return c ? c : (x->index > y->index) - (x->index < y->index);
+}
+
+/* Checks that a name-keyed mapping has scalar, unique keys (sorting, so that
+ * large mappings stay fast). */
 static cfii_status check_named_map(rd *r, yaml_node_t *n, const char *what)
 {
     if (n->type != YAML_MAPPING_NODE)
         return err(r, n, "%s must be a mapping of names, not %s", what, type_name(n));
-    for (yaml_node_pair_t *p = n->data.mapping.pairs.start; p < n->data.mapping.pairs.top; p++) {
-        yaml_node_t *k = node_at(r, p->key);
+    size_t m = map_len(n), dup = 0, first = 0;
+    for (size_t i = 0; i < m; i++) {
+        yaml_node_t *k = node_at(r, n->data.mapping.pairs.start[i].key);
         if (k->type != YAML_SCALAR_NODE) return err(r, k, "names in %s must be scalars", what);
-        for (yaml_node_pair_t *q = n->data.mapping.pairs.start; q < p; q++)
-            if (!strcmp(scalar(node_at(r, q->key)), scalar(k)))
-                return err(r, k, "duplicate name '%s' in %s (first given at line %d)", scalar(k),
-                           what, loc_of(r, node_at(r, q->key)).line);
     }
-    return CFII_OK;
+    if (m < 2) return CFII_OK;
+    named *v = malloc(m * sizeof *v);
+    if (!v) return CFII_ENOMEM;
+    for (size_t i = 0; i < m; i++)
+        v[i] = (named){scalar(node_at(r, n->data.mapping.pairs.start[i].key)), i};
+    qsort(v, m, sizeof *v, cmp_named);
+    /* The duplicate that comes first in the file, and its first occurrence. */
+    for (size_t i = 1; i < m; i++)
+        if (!strcmp(v[i].name, v[i - 1].name) && (!dup || v[i].index < dup)) {
+            size_t j = i - 1;
+            while (j > 0 && !strcmp(v[j - 1].name, v[i].name))
+                j--;
+            dup = v[i].index;
+            first = v[j].index;
+        }
+    free(v);
+    if (!dup) return CFII_OK;
+    yaml_node_t *k = node_at(r, n->data.mapping.pairs.start[dup].key);
+    return err(r, k, "duplicate name '%s' in %s (first given at line %d)", scalar(k), what,
+               loc_of(r, node_at(r, n->data.mapping.pairs.start[first].key)).line);
 }
 
 static cfii_status get_str(rd *r, yaml_node_t *n, const char *what, char **out)
@@ -1577,8 +1606,18 @@ cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scen
             rc = CFII_ENOMEM;
             cfii_msgf(msg, "%s: out of memory while parsing", path);
         } else {
-            cfii_msgf(msg, "%s:%zu:%zu: YAML syntax error: %s%s%s", path,
-                      parser.problem_mark.line + 1, parser.problem_mark.column + 1,
+            size_t line = parser.problem_mark.line + 1, col = parser.problem_mark.column + 1;
+            if (parser.error == YAML_READER_ERROR) {
+                /* Encoding errors come with a byte offset, not a mark. */
+                line = 1;
+                col = 1;
+                for (size_t i = 0; i < parser.problem_offset && i < len; i++, col++)
+                    if (buf[i] == '\n') {
+                        line++;
+                        col = 0;
+                    }
+            }
+            cfii_msgf(msg, "%s:%zu:%zu: YAML syntax error: %s%s%s", path, line, col,
                       parser.problem ? parser.problem : "malformed", parser.context ? " " : "",
                       parser.context ? parser.context : "");
         }

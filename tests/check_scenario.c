@@ -1,6 +1,7 @@
 /* check_scenario.c: the scenario loader: the catalogue of bad files in
  * tests/data/bad (each names its expected status, message and location in
- * its first lines), --set parsing and application, warnings. */
+ * its first lines, and is loaded, built and run as `cfii run` would), --set
+ * parsing and application, warnings. */
 #define _POSIX_C_SOURCE 200809L
 #include <check.h>
 #include <dirent.h>
@@ -10,6 +11,7 @@
 
 #include "cfii/closedloop.h"
 #include "cfii/output.h"
+#include "cfii/run.h"
 #include "cfii/scenario.h"
 #include "support.h"
 
@@ -63,8 +65,13 @@ START_TEST(bad_catalogue)
         fclose(f);
         ck_assert_msg(want_status >= 0 && want_msg[0] && want_at[0], "%s: header incomplete",
                       names[i]);
-        cfii_msg m = {{0}};
-        cfii_status st = check_file(path, NULL, 0, &m);
+        /* Load, build and run (without a CSV), as `cfii run` would. */
+        run_opts ro = {NULL, NULL, "test", NULL, 0, NULL};
+        run_outcome res;
+        run_file(path, NULL, 0, &ro, &res);
+        cfii_status st = res.status;
+        cfii_msg m = res.msg;
+        run_outcome_clear(&res);
         char loc[4200];
         if (strcmp(want_at, "none"))
             snprintf(loc, sizeof loc, "%s:%s: ", path, want_at);

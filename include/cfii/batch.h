@@ -21,7 +21,7 @@ typedef struct bt_opts {
     int shard, nshard; /* this share (1-based) of nshard; nshard <= 1: all */
     int keep_csv;      /* keep each run's CSV */
     int fresh;         /* forget the runs already finished (default: resume) */
-    int progress;       /* a progress line on stderr */
+    int progress;      /* a progress line on stderr */
     const char *version;
     const volatile int *stop; /* non-zero: stop (running runs are ended, CFII_EINTR) */
 } bt_opts;
