@@ -5,7 +5,7 @@
 # sudo) only when a Debian package is missing.
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config libsundials-dev libyaml-dev libmuparser-dev
-      liblapack-dev nettle-dev check python3 python3-venv)
+      liblapack-dev nettle-dev check python3 python3-venv valgrind)
 missing=()
 for p in "${pkgs[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -2,7 +2,8 @@
 # Builds cfii and runs every test (ctest), installing dependencies if missing:
 # once with the optimised CVODE that scripts/build.sh uses (build/), and once
 # more against Debian's own libsundials-dev (build-system/), which cfii must
-# keep building and working with.
+# keep building and working with (there the tests that do not touch SUNDIALS
+# differently, valgrind, SLURM and the plots, are not repeated).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
@@ -12,4 +13,4 @@ cmake -S . -B build-system -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DSUNDIALS_DIR=/usr/lib/x86_64-linux-gnu/cmake/sundials >/dev/null
 cmake --build build-system -j"$(nproc)" >/dev/null
 cd build-system
-ctest --output-on-failure
+ctest --output-on-failure -E "^(valgrind|slurm|plots)$"

@@ -31,3 +31,4 @@ controller:
 time: {end: 2, step: 0.01}
 expect:
   - {signal: s1.e, after: 1, max_abs: 1}
+solver: {max_steps: 5000}

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# valgrind memcheck on an end-to-end run of Example 1 and on every file of the
+# bad-input catalogue (tests/data/bad): each must end with its expected exit
+# status, with no memory error and nothing definitely lost.
+#   tests/valgrind.sh CFII SOURCE_DIR
+set -u
+cfii=$1
+src=$2
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+. "$src/tests/lib.sh"
+if ! command -v valgrind >/dev/null; then
+    bad "valgrind is not installed (scripts/setup-debian.sh installs it)"
+    finish
+fi
+vg=(valgrind -q --leak-check=full --errors-for-leak-kinds=definite --error-exitcode=99)
+# check FILE WANT [ARGS...]
+check() {
+    local f=$1 want=$2
+    shift 2
+    "${vg[@]}" "$cfii" run "$f" -o "$dir/out.csv" -q "$@" >/dev/null 2>"$dir/err"
+    local rc=$?
+    if [ "$rc" = "$want" ]; then ok; else bad "$(basename "$f"): exit $rc, want $want: $(grep -v '^cfii' "$dir/err" | head -20)"; fi
+    rm -f "$dir/out.csv" "$dir/out.csv.partial"
+}
+check "$src/scenarios/example1.yaml" 0 --summary "$dir/s.json"
+for f in "$src"/tests/data/bad/*.yaml; do
+    check "$f" "$(sed -n 's/^# expect-status: //p' "$f")"
+done
+finish
