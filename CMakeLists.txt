@@ -22,6 +22,13 @@ pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)
 pkg_check_modules(CHECK IMPORTED_TARGET check)
 
+# AddressSanitizer and UndefinedBehaviorSanitizer over cfii and its tests.
+option(CFII_SANITIZE "build with -fsanitize=address,undefined" OFF)
+if(CFII_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_library(cfii_core STATIC
   src/error.c src/expr.c src/linalg.c src/scenario.c src/controller.c
   src/closedloop.c src/integrator.c src/output.c src/run.c src/sweep.c src/batch.c src/cli.c)

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Builds cfii and runs every test (ctest), installing dependencies if missing:
-# once with the optimised CVODE that scripts/build.sh uses (build/), and once
-# more against Debian's own libsundials-dev (build-system/), which cfii must
+# once with the optimised CVODE that scripts/build.sh uses (build/), once
+# under AddressSanitizer and UndefinedBehaviorSanitizer (build-asan/, without
+# valgrind and SLURM), and once more against Debian's own libsundials-dev
+# (build-system/), which cfii must
 # keep building and working with (there the tests that do not touch SUNDIALS
 # differently, valgrind, SLURM and the plots, are not repeated).
 set -euo pipefail
@@ -12,5 +14,9 @@ echo "cfii: the same tests against the system's SUNDIALS"
 cmake -S . -B build-system -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DSUNDIALS_DIR=/usr/lib/x86_64-linux-gnu/cmake/sundials >/dev/null
 cmake --build build-system -j"$(nproc)" >/dev/null
-cd build-system
-ctest --output-on-failure -E "^(valgrind|slurm|plots)$"
+(cd build-system && ctest --output-on-failure -E "^(valgrind|slurm|plots)$")
+echo "cfii: the tests under AddressSanitizer and UndefinedBehaviorSanitizer"
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCFII_SANITIZE=ON >/dev/null
+cmake --build build-asan -j"$(nproc)" >/dev/null
+cd build-asan
+ctest --output-on-failure -E "^(valgrind|slurm)$"
