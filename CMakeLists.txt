@@ -39,6 +39,18 @@ target_link_libraries(cfii_core
   PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
          muparser::muparser PkgConfig::YAML PkgConfig::NETTLE ${LAPACK_LIBRARIES} m)
 
+# libFuzzer targets (scripts/fuzz.sh configures this with clang).
+option(CFII_FUZZ "build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(CFII_FUZZ)
+  target_compile_options(cfii_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+  foreach(f scenario expr)
+    add_executable(fuzz_${f} fuzz/fuzz_${f}.c)
+    target_compile_options(fuzz_${f} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(fuzz_${f} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(fuzz_${f} PRIVATE cfii_core)
+  endforeach()
+endif()
+
 add_executable(cfii src/main.c)
 target_compile_options(cfii PRIVATE -Wall -Wextra -Werror)
 target_link_libraries(cfii PRIVATE cfii_core)

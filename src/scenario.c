@@ -1558,9 +1558,66 @@ void scn_free(scn_scenario *s)
 cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scenario **out,
                      cfii_msg *msg)
 {
-    cfii_status rc = CFII_ENOMEM;
     unsigned char *buf = NULL;
     size_t len = 0;
+    cfii_status rc = read_file(path, &buf, &len, msg);
+    if (!rc) rc = scn_load_buffer(path, buf, len, sets, nsets, out, msg);
+    free(buf);
+    return rc;
+}
+
+/* libyaml's scanner slows down quadratically with the depth of flow
+ * collections ([ and {); a scenario never needs more than a few levels, so
+ * deeper nesting is rejected before parsing. Quotes and comments are skipped. */
+#define MAX_FLOW_DEPTH 10000
+
+static int too_deep(const unsigned char *buf, size_t len, size_t *line, size_t *col)
+{
+    size_t depth = 0, ln = 1, c = 0;
+    char quote = 0;
+    for (size_t i = 0; i < len; i++) {
+        unsigned char ch = buf[i];
+        c++;
+        if (ch == '\n') {
+            ln++;
+            c = 0;
+            if (quote == '#') quote = 0;
+            continue;
+        }
+        if (quote) {
+            if (quote == '"' && ch == '\\')
+                i++, c++;
+            else if (ch == (unsigned char)quote)
+                quote = 0;
+            continue;
+        }
+        if (ch == '"' || ch == '\'')
+            quote = (char)ch;
+        else if (ch == '#' && (i == 0 || buf[i - 1] == ' ' || buf[i - 1] == '\t'))
+            quote = '#';
+        else if (ch == '[' || ch == '{') {
+            if (++depth > MAX_FLOW_DEPTH) {
+                *line = ln;
+                *col = c;
+                return 1;
+            }
+        } else if ((ch == ']' || ch == '}') && depth) {
+            depth--;
+        }
+    }
+    return 0;
+}
+
+cfii_status scn_load_buffer(const char *path, const unsigned char *buf, size_t len,
+                            char *const *sets, size_t nsets, scn_scenario **out, cfii_msg *msg)
+{
+    size_t dline, dcol;
+    if (too_deep(buf, len, &dline, &dcol)) {
+        cfii_msgf(msg, "%s:%zu:%zu: YAML nested deeper than %d levels of [ and {", path, dline,
+                  dcol, MAX_FLOW_DEPTH);
+        return CFII_ESCENARIO;
+    }
+    cfii_status rc = CFII_ENOMEM;
     yaml_parser_t parser;
     int have_parser = 0;
     rd r = {.file = path, .msg = msg};
@@ -1586,7 +1643,6 @@ cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scen
                              .lsetup_dgamma = 0.3,
                              .lsetup_frequency = 20};
     s->precision = 10;
-    if ((rc = read_file(path, &buf, &len, msg))) goto out;
 
     struct sha256_ctx sha;
     uint8_t dig[SHA256_DIGEST_SIZE];
@@ -1662,7 +1718,6 @@ out:
     free(r.set_of);
     if (r.have_doc) yaml_document_delete(&r.doc);
     if (have_parser) yaml_parser_delete(&parser);
-    free(buf);
     scn_free(s);
     return rc;
 }

@@ -25,3 +25,5 @@ add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm.sh $<TARGET_F
 set_tests_properties(slurm PROPERTIES TIMEOUT 0)
 add_test(NAME valgrind COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/valgrind.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 set_tests_properties(valgrind PROPERTIES TIMEOUT 0)
+add_test(NAME huge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/huge.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
+set_tests_properties(huge PROPERTIES TIMEOUT 0)

@@ -180,6 +180,10 @@ typedef struct scn_scenario {
 cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scenario **out,
                      cfii_msg *msg);
 
+/* The same from a buffer; name stands for the file in messages. */
+cfii_status scn_load_buffer(const char *name, const unsigned char *data, size_t len,
+                            char *const *sets, size_t nsets, scn_scenario **out, cfii_msg *msg);
+
 void scn_free(scn_scenario *s);
 void scn_sweep_clear(scn_sweep *w);
 

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Large inputs: a 100 MB scenario (Example 1 with a 100 MB description) loads;
+# one with 200000 parameters loads (the loader is linear in its size); 100 MB
+# of nested brackets is refused before libyaml sees it. Sizes are checked, not times.
+#   tests/huge.sh CFII SOURCE_DIR
+set -u
+cfii=$1
+src=$2
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+. "$src/tests/lib.sh"
+python3 - "$src/scenarios/example1.yaml" "$dir" <<'PY'
+import sys
+base, d = open(sys.argv[1]).read(), sys.argv[2]
+with open(f"{d}/big.yaml", "w") as f:
+    f.write(base.replace("description:", "description: |\n  " + ("x" * 99 + "\n  ") * 1_000_000 + "\nx_description:", 1).replace("\nx_description:", "\n  end\n#", 1))
+with open(f"{d}/params.yaml", "w") as f:
+    f.write("parameters:\n" + "".join(f"  p{i}: {i}.5\n" for i in range(200_000)) + base.split("parameters:\n", 1)[1])
+with open(f"{d}/garbage.yaml", "wb") as f:
+    f.write(b"a: [" * 25_000_000)
+PY
+size=$(stat -c %s "$dir/big.yaml")
+[ "$size" -gt 100000000 ] && ok || bad "big.yaml is only $size bytes"
+expect 0 "100 MB scenario" "$cfii" check "$dir/big.yaml"
+expect 0 "200000 parameters" "$cfii" check "$dir/params.yaml"
+expect 3 "100 MB of garbage" "$cfii" check "$dir/garbage.yaml"
+grep -q "YAML nested deeper than 10000 levels" "$dir/err" && ok || bad "garbage message: $(head -c 300 "$dir/err")"
+finish
