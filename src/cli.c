@@ -64,7 +64,8 @@ static const char usage_text[] =
     "\n"
     "Exit status: 0 ok; 1 run complete but an expect bound failed (sweep: a run did not\n"
     "end ok; merge: runs missing or doubled); 2 usage error; 3 invalid scenario; 4 solver\n"
-    "failure (partial CSV kept as OUT.partial); 5 I/O error; 6 out of memory.\n";
+    "failure (partial CSV kept as OUT.partial); 5 I/O error; 6 out of memory; 130 and 143\n"
+    "interrupted by SIGINT or SIGTERM (partial CSV kept).\n";
 
 static int usage_error(const char *fmt, const char *arg)
 {
