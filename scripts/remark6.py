@@ -6,11 +6,12 @@ table to docs/remark6.md (or the file given) and prints it.
 
     scripts/remark6.py [OUT.md]
 """
-import json
 import os
-import subprocess
 import sys
 import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cfiimetrics import run_cfii  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CFII = os.path.join(ROOT, "build", "cfii")
@@ -26,17 +27,9 @@ GAINS = [
 
 def run(sets):
     with tempfile.TemporaryDirectory() as d:
-        cmd = [CFII, "run", SCN, "-q", "-o", os.path.join(d, "r.csv"),
-               "--summary", os.path.join(d, "r.json"),
-               "--set", "expect.0.max_abs=1e9", "--set", "expect.1.max_abs=1e9",
-               "--set", "output.settle=15"]
-        for s in sets:
-            cmd += ["--set", s]
-        p = subprocess.run(cmd, capture_output=True, text=True)
-        try:
-            return p.returncode, json.load(open(os.path.join(d, "r.json")))
-        except FileNotFoundError:
-            return p.returncode, None
+        base = ["expect.0.max_abs=1e9", "expect.1.max_abs=1e9", "output.settle=15"]
+        data, _ = run_cfii(CFII, SCN, base + list(sets), d, "r")
+        return (0 if data else 3), data
 
 
 def main():

@@ -6,15 +6,12 @@ tested against cfii's runs of the scenarios in scenarios/.
 
 Needs build/cfii (scripts/build.sh). Only the Python standard library.
 """
-import csv
-import json
 import os
-import subprocess
 import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from cfiimetrics import lowpass  # noqa: E402
+from cfiimetrics import lowpass, run_cfii  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CFII = os.path.join(ROOT, "build", "cfii")
@@ -25,17 +22,7 @@ def run(scenario, sets=(), name=None):
     """Runs a scenario; returns (summary dict, rows as dicts of floats)."""
     name = name or os.path.basename(scenario).replace(".yaml", "")
     name += "".join("_" + s.replace("=", "-").replace(".", "_") for s in sets)
-    out = os.path.join(TMP, name + ".csv")
-    summ = os.path.join(TMP, name + ".json")
-    cmd = [CFII, "run", os.path.join(ROOT, scenario), "-q", "-o", out, "--summary", summ]
-    for s in sets:
-        cmd += ["--set", s]
-    subprocess.run(cmd, capture_output=True, text=True)
-    data = json.load(open(summ))
-    path = out if os.path.exists(out) else out + ".partial"
-    with open(path) as f:
-        rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
-    return data, rows
+    return run_cfii(CFII, os.path.join(ROOT, scenario), sets, TMP, name)
 
 
 def window(rows, t0, t1):

@@ -8,12 +8,12 @@ steps, wall time, and the largest deviation of e_j from a tight run
 
     scripts/solver-study.py [OUT.md]
 """
-import csv
-import json
 import os
-import subprocess
 import sys
 import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cfiimetrics import run_cfii  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CFII = os.path.join(ROOT, "build", "cfii")
@@ -21,14 +21,7 @@ SCN = os.path.join(ROOT, "scenarios", "example1.yaml")
 
 
 def run(d, name, sets):
-    csvp, js = os.path.join(d, name + ".csv"), os.path.join(d, name + ".json")
-    cmd = [CFII, "run", SCN, "-q", "-o", csvp, "--summary", js]
-    for s in sets:
-        cmd += ["--set", s]
-    subprocess.run(cmd, capture_output=True)
-    data = json.load(open(js))
-    path = csvp if os.path.exists(csvp) else csvp + ".partial"
-    return data, list(csv.DictReader(open(path)))
+    return run_cfii(CFII, SCN, sets, d, name)
 
 
 def main():
