@@ -93,6 +93,14 @@ rc=$?
 ls "$dir/term/runs" | grep -q tmp && bad "temporary files after SIGTERM" || ok
 grep -q "interrupted" "$dir/err" && ok || bad "SIGTERM message: $(cat "$dir/err")"
 
+# The scenario's own sweep section, extended from the command line.
+{ cat "$scn"; printf 'sweep:\n  grid:\n    controller.defaults.k: [4, 5]\n  random:\n    plant.states.x11.init: {low: 0.5, high: 1.5}\n  samples: 2\n  seed: 9\n'; } >"$dir/withsweep.yaml"
+"$cfii" sweep "$dir/withsweep.yaml" -d "$dir/section" --set time.end=1 --grid controller.defaults.eps=1.5,2 -q 2>/dev/null
+[ $? = 0 ] && ok || bad "sweep section"
+head -n 1 "$dir/section/summary.csv" | grep -q '^run,controller.defaults.k,controller.defaults.eps,plant.states.x11.init,status' && ok || bad "section header: $(head -n 1 "$dir/section/summary.csv")"
+[ "$(wc -l <"$dir/section/summary.csv")" = 9 ] && ok || bad "section rows: $(wc -l <"$dir/section/summary.csv")"
+"$cfii" run "$dir/withsweep.yaml" -o "$dir/ws.csv" -q --set time.end=1 2>/dev/null && ok || bad "cfii run ignores the sweep section"
+
 # Usage errors.
 "$cfii" sweep "$scn" --grid controller.defaults.k=1,2 2>/dev/null; [ $? = 2 ] && ok || bad "no -d"
 "$cfii" sweep "$scn" -d "$dir/u" 2>/dev/null; [ $? = 2 ] && ok || bad "no axes"
