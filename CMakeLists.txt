@@ -15,11 +15,55 @@ if(NOT SUNDIALS_DIR AND EXISTS "${PROJECT_SOURCE_DIR}/.deps/sundials/lib/cmake/s
 endif()
 find_package(SUNDIALS CONFIG REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
 message(STATUS "SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}")
+# KLU (SuiteSparse's sparse LU) when this SUNDIALS was built with it.
+if(TARGET SUNDIALS::sunlinsolklu AND TARGET SUNDIALS::sunmatrixsparse)
+  set(CFII_KLU SUNDIALS::sunlinsolklu SUNDIALS::sunmatrixsparse)
+  message(STATUS "SUNDIALS has KLU")
+else()
+  message(WARNING "this SUNDIALS has no KLU: only dense linear solvers")
+endif()
 find_package(muparser CONFIG REQUIRED)
-find_package(LAPACK REQUIRED)
+find_package(fmt CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)
+
+# Static archives where Debian ships them. Each shared library costs start-up
+# time in the dynamic linker, and start-up is a large part of a 20 ms run
+# (OpenBLAS alone adds about 2 ms); the archives cost nothing until used.
+option(CFII_STATIC_DEPS "link libyaml, nettle, KLU and LAPACK from their static archives when present" ON)
+set(CFII_DEPS PkgConfig::YAML PkgConfig::NETTLE)
+if(CFII_STATIC_DEPS)
+  find_library(CFII_YAML_A NAMES libyaml.a)
+  find_library(CFII_NETTLE_A NAMES libnettle.a)
+  if(CFII_YAML_A AND CFII_NETTLE_A)
+    set(CFII_DEPS ${CFII_YAML_A} ${CFII_NETTLE_A})
+    include_directories(${YAML_INCLUDE_DIRS} ${NETTLE_INCLUDE_DIRS})
+  endif()
+  if(TARGET SUNDIALS::KLU)
+    set(klu_a "")
+    foreach(l klu amd colamd btf suitesparseconfig)
+      find_library(CFII_${l}_A NAMES lib${l}.a)
+      list(APPEND klu_a ${CFII_${l}_A})
+    endforeach()
+    if(NOT klu_a MATCHES "NOTFOUND")
+      set_property(TARGET SUNDIALS::KLU PROPERTY INTERFACE_LINK_LIBRARIES "${klu_a}")
+    endif()
+  endif()
+  # The reference LAPACK and BLAS (Debian's liblapack-dev and libblas-dev),
+  # not OpenBLAS, whose thread pool starts with the process: cfii's LAPACK
+  # matrices are a few rows, used at load time.
+  set(ref /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE})
+  if(EXISTS ${ref}/lapack/liblapack.a AND EXISTS ${ref}/blas/libblas.a)
+    set(LAPACK_FOUND TRUE)
+    set(LAPACK_LIBRARIES ${ref}/lapack/liblapack.a ${ref}/blas/libblas.a gfortran)
+    message(STATUS "LAPACK: the reference, static")
+  endif()
+endif()
+if(NOT LAPACK_FOUND)
+  set(BLA_STATIC OFF)
+  find_package(LAPACK REQUIRED)
+endif()
 pkg_check_modules(CHECK IMPORTED_TARGET check)
 
 # AddressSanitizer and UndefinedBehaviorSanitizer over cfii and its tests.
@@ -31,13 +75,16 @@ endif()
 
 add_library(cfii_core STATIC
   src/error.c src/expr.c src/linalg.c src/scenario.c src/controller.c
-  src/closedloop.c src/integrator.c src/output.c src/run.c src/sweep.c src/batch.c src/cli.c)
+  src/sparsity.c src/closedloop.c src/integrator.c src/output.c src/run.c src/sweep.c src/batch.c src/cli.c
+  src/numfmt.cc)
 target_include_directories(cfii_core PUBLIC include)
 target_compile_options(cfii_core PRIVATE -Wall -Wextra -Werror)
-target_compile_definitions(cfii_core PRIVATE CFII_VERSION="${PROJECT_VERSION}")
+set_source_files_properties(src/numfmt.cc PROPERTIES COMPILE_OPTIONS "-std=c++17")
+target_compile_definitions(cfii_core PRIVATE CFII_VERSION="${PROJECT_VERSION}"
+                           $<$<BOOL:${CFII_KLU}>:CFII_HAVE_KLU>)
 target_link_libraries(cfii_core
   PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
-         muparser::muparser PkgConfig::YAML PkgConfig::NETTLE ${LAPACK_LIBRARIES} m)
+         ${CFII_KLU} muparser::muparser fmt::fmt-header-only ${CFII_DEPS} ${LAPACK_LIBRARIES} m)
 
 # libFuzzer targets (scripts/fuzz.sh configures this with clang).
 option(CFII_FUZZ "build the libFuzzer targets in fuzz/ (needs clang)" OFF)

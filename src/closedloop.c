@@ -23,6 +23,7 @@
 
 #include "cfii/controller.h"
 #include "cfii/expr.h"
+#include "cfii/sparsity.h"
 
 #define CTL_VISIBLE (EXPR_TIME | EXPR_PARAM | EXPR_STATE | EXPR_INPUT | EXPR_SIGNAL)
 
@@ -70,6 +71,8 @@ struct cl_model {
     double *scratch; /* ny: derivative buffer for cl_signals */
     /* per subsystem, at the Jacobian's base point: z_{n+1}, wbar and the partials of w */
     double *jz, *jwb, *jdz, *jdwb, *jdch;
+    sp_pattern *pat; /* structural pattern of the Jacobian and its column groups */
+    size_t *jvsub;   /* per pattern entry: 1 + subsystem of an actuator row, else 0 */
     int bad, bad_deriv;
     size_t bad_idx;
     double bad_t;
@@ -231,7 +234,8 @@ int cl_jac(cl_model *m, double t, const double *y, const double *fy, const doubl
            double *J, double *tmp)
 {
     const size_t ny = m->ny, nsub = m->s->nsub;
-    double *yt = tmp, *ft = tmp + ny;
+    const sp_pattern *p = m->pat;
+    double *yt = tmp, *ft = tmp + ny, *inc = tmp + 2 * ny;
     /* Base point: z_{n+1}, wbar and the exact partials of w. */
     if (cl_rhs(m, t, y, ft)) return 1;
     for (size_t j = 0; j < nsub; j++) {
@@ -249,26 +253,52 @@ int cl_jac(cl_model *m, double t, const double *y, const double *fy, const doubl
     const double uround = 2.220446049250313e-16, srur = sqrt(uround);
     const double min_inc = fnorm != 0 ? 1000.0 * fabs(h) * uround * (double)ny * fnorm : 1.0;
     memcpy(yt, y, sizeof(double) * ny);
-    for (size_t k = 0; k < ny; k++) {
-        yt[k] = y[k] + fmax(srur * fabs(y[k]), min_inc / ewt[k]);
-        const double inc = yt[k] - y[k];
+    for (size_t g = 0; g < p->ngroups; g++) {
+        /* The columns of a group share no row: one right-hand side for all. */
+        for (size_t a = p->gptr[g]; a < p->gptr[g + 1]; a++) {
+            size_t k = p->gcols[a];
+            yt[k] = y[k] + fmax(srur * fabs(y[k]), min_inc / ewt[k]);
+            inc[k] = yt[k] - y[k];
+        }
         int rc = cl_rhs(m, t, yt, ft);
-        yt[k] = y[k];
+        for (size_t a = p->gptr[g]; a < p->gptr[g + 1]; a++)
+            yt[p->gcols[a]] = y[p->gcols[a]];
         if (rc) return 1;
-        double *c = J + k * ny;
-        for (size_t i = 0; i < ny; i++)
-            c[i] = (ft[i] - fy[i]) / inc;
-        /* Actuator rows: v' = -h v + w(z_{n+1}, wbar, chihat), chain rule. */
-        for (size_t j = 0; j < nsub; j++) {
-            const cl_subsys *b = &m->subs[j];
-            const size_t iv = b->off + b->ctl.L.v, ic = b->off + b->ctl.L.chihat;
-            const double dzk = (b->work.z[b->ctl.n] - m->jz[j]) / inc;
-            const double dwk = (b->work.wbar - m->jwb[j]) / inc;
-            c[iv] = (k == iv ? -b->ctl.h : 0) + m->jdz[j] * dzk + m->jdwb[j] * dwk +
-                    (k == ic ? m->jdch[j] : 0);
+        for (size_t a = p->gptr[g]; a < p->gptr[g + 1]; a++) {
+            size_t k = p->gcols[a];
+            for (size_t e = p->colptr[k]; e < p->colptr[k + 1]; e++) {
+                const size_t i = p->rowind[e];
+                if (!m->jvsub[e]) {
+                    J[e] = (ft[i] - fy[i]) / inc[k];
+                    continue;
+                }
+                /* Actuator row: v' = -h v + w(z_{n+1}, wbar, chihat), by the chain
+                 * rule; only column k of its group moves z_{n+1} and wbar. */
+                const size_t j = m->jvsub[e] - 1;
+                const cl_subsys *b = &m->subs[j];
+                const size_t ic = b->off + b->ctl.L.chihat;
+                const double dzk = (b->work.z[b->ctl.n] - m->jz[j]) / inc[k];
+                const double dwk = (b->work.wbar - m->jwb[j]) / inc[k];
+                J[e] = (k == i ? -b->ctl.h : 0) + m->jdz[j] * dzk + m->jdwb[j] * dwk +
+                       (k == ic ? m->jdch[j] : 0);
+            }
         }
     }
     return 0;
+}
+
+void cl_jac_pattern(const cl_model *m, size_t *nnz, const size_t **colptr, const size_t **rowind,
+                    size_t *ngroups)
+{
+    *nnz = m->pat->nnz;
+    *colptr = m->pat->colptr;
+    *rowind = m->pat->rowind;
+    *ngroups = m->pat->ngroups;
+}
+
+void cl_jac_ungroup(cl_model *m)
+{
+    sp_ungroup(m->pat);
 }
 
 /* ------------------------------------------------------------- naming */
@@ -629,6 +659,219 @@ static cfii_status build_columns(cl_model *m)
     return CFII_OK;
 }
 
+/* ---------------------------------------------------- Jacobian pattern */
+
+/* A set of state indices under construction: mark[i] == stamp when i is in. */
+typedef struct depset {
+    size_t *mark, stamp;
+    size_t *idx, n, cap;
+} depset;
+
+static int ds_add(depset *d, size_t i)
+{
+    if (d->mark[i] == d->stamp) return 0;
+    if (d->n == d->cap) {
+        size_t cap = d->cap ? 2 * d->cap : 64;
+        size_t *p = realloc(d->idx, cap * sizeof *p);
+        if (!p) return -1;
+        d->idx = p, d->cap = cap;
+    }
+    d->mark[i] = d->stamp;
+    d->idx[d->n++] = i;
+    return 0;
+}
+
+/* A dependency list: the state indices a quantity depends on. */
+typedef struct deplist {
+    size_t *idx, n;
+} deplist;
+
+/* What the closed-loop quantities depend on: the signals (by index in sv)
+ * and the disturbance outputs. */
+typedef struct depctx {
+    cl_model *m;
+    deplist *sig, *dist;
+} depctx;
+
+static int ds_add_list(depset *d, const deplist *l)
+{
+    for (size_t a = 0; a < l->n; a++)
+        if (ds_add(d, l->idx[a])) return -1;
+    return 0;
+}
+
+/* Adds the states an expression depends on, through the symbols it uses. */
+static int ds_add_expr(depset *d, const depctx *c, const expr *e)
+{
+    const cl_model *m = c->m;
+    for (int k = 0; e && k < expr_nvars(e); k++) {
+        unsigned cls = 0;
+        const double *ptr = expr_symtab_lookup(m->st, expr_var_name(e, k), &cls);
+        int rc = 0;
+        if (cls & EXPR_STATE) {
+            rc = ds_add(d, (size_t)(ptr - m->xv));
+        } else if (cls & EXPR_DSTATE) {
+            rc = ds_add(d, m->nx + (size_t)(ptr - m->dsv));
+        } else if (cls & EXPR_INPUT) {
+            int j = m->input_sub[ptr - m->uv];
+            if (j >= 0) rc = ds_add(d, m->subs[j].off + (size_t)m->subs[j].ctl.L.v);
+        } else if (cls & EXPR_DIST) {
+            rc = ds_add_list(d, &c->dist[ptr - m->dv]);
+        } else if (cls & (EXPR_SIGNAL | EXPR_TSIGNAL)) {
+            rc = ds_add_list(d, &c->sig[ptr - m->sv]);
+        }
+        if (rc) return -1;
+    }
+    return 0;
+}
+
+/* Empties the set (returns 0, to chain with the calls that fill it). */
+static int ds_reset(depset *d)
+{
+    d->n = 0;
+    d->stamp++;
+    return 0;
+}
+
+/* Moves the set into a list and empties it. */
+static int ds_take(depset *d, deplist *l)
+{
+    l->n = d->n;
+    if (!(l->idx = malloc((d->n + 1) * sizeof *l->idx))) return -1;
+    memcpy(l->idx, d->idx, d->n * sizeof *l->idx);
+    return ds_reset(d);
+}
+
+/* Appends the current set as the next row(s) of a compressed-row pattern. */
+typedef struct rows {
+    size_t *ptr, *ind, n, nnz, cap;
+} rows;
+
+static int rows_push(rows *r, const depset *d, size_t times)
+{
+    while (r->nnz + d->n * times > r->cap) {
+        size_t cap = r->cap ? 2 * r->cap : 1024;
+        size_t *p = realloc(r->ind, cap * sizeof *p);
+        if (!p) return -1;
+        r->ind = p, r->cap = cap;
+    }
+    for (size_t t = 0; t < times; t++) {
+        memcpy(r->ind + r->nnz, d->idx, d->n * sizeof *r->ind);
+        r->nnz += d->n;
+        r->ptr[++r->n] = r->nnz;
+    }
+    return 0;
+}
+
+/* The structural sparsity of the Jacobian (docs/solver.md): each plant and
+ * exosystem row depends on the states its expression uses (through inputs,
+ * disturbance outputs and signals); each subsystem's controller rows on the
+ * whole subsystem block and on what its reference, measurements, known terms
+ * and regressors use, all subsystems together when an inertia matrix couples
+ * them. General disturbance outputs that read signals are taken as dense. */
+static cfii_status build_pattern(cl_model *m)
+{
+    const scn_scenario *s = m->s;
+    const size_t ny = m->ny;
+    cfii_status rc = CFII_ENOMEM;
+    depset d = {0};
+    rows r = {0};
+    depctx c = {m, calloc(s->nsignal + 1, sizeof *c.sig), calloc(s->ndist + 1, sizeof *c.dist)};
+    deplist *sub = calloc(s->nsub + 1, sizeof *sub);
+    if (!c.sig || !c.dist || !sub || !(d.mark = malloc(ny * sizeof *d.mark)) ||
+        !(r.ptr = malloc((ny + 1) * sizeof *r.ptr)))
+        goto out;
+    for (size_t i = 0; i < ny; i++)
+        d.mark[i] = 0;
+    d.stamp = 1;
+    r.ptr[0] = 0;
+    for (size_t i = 0; i < s->ndist; i++) {
+        const cl_dist *cd = &m->dists[i];
+        int dense = 0;
+        if (cd->sc->kind == SCN_DIST_LINEAR) {
+            for (int a = 0; a < cd->sc->r; a++)
+                if (cd->sc->C[a] != 0 && ds_add(&d, cd->off + (size_t)a)) goto out;
+        } else {
+            for (int k = 0; k < expr_nvars(cd->output); k++) {
+                unsigned cls = 0;
+                expr_symtab_lookup(m->st, expr_var_name(cd->output, k), &cls);
+                dense |= (cls & (EXPR_SIGNAL | EXPR_TSIGNAL | EXPR_DIST)) != 0;
+            }
+            for (size_t a = 0; dense && a < ny; a++)
+                if (ds_add(&d, a)) goto out;
+            if (!dense && ds_add_expr(&d, &c, cd->output)) goto out;
+        }
+        if (ds_take(&d, &c.dist[i])) goto out;
+    }
+    for (size_t i = 0; i < s->nsignal; i++) {
+        size_t u = (size_t)(m->sig_ptr[i] - m->sv);
+        if (ds_add_expr(&d, &c, m->sig_order[i]) || ds_take(&d, &c.sig[u])) goto out;
+    }
+    /* What each subsystem's controller rows depend on. */
+    for (size_t j = 0; j < s->nsub; j++) {
+        const cl_subsys *b = &m->subs[j];
+        for (int a = 0; a < b->ctl.L.size; a++)
+            if (ds_add(&d, b->off + (size_t)a)) goto out;
+        if (ds_add_expr(&d, &c, b->yr) || ds_add_expr(&d, &c, b->yrd)) goto out;
+        for (int i = 0; i < b->ctl.n; i++)
+            if (ds_add_expr(&d, &c, b->meas[i]) || ds_add_expr(&d, &c, b->f[i])) goto out;
+        for (int k = 0; k < b->ctl.nq; k++)
+            if (ds_add_expr(&d, &c, b->phi[k])) goto out;
+        if (s->inertia) continue; /* one set for all subsystems */
+        if (ds_take(&d, &sub[j])) goto out;
+    }
+    if (s->inertia && ds_take(&d, &sub[0])) goto out;
+    /* The rows. */
+    for (size_t i = 0; i < m->nx; i++)
+        if (ds_add_expr(&d, &c, m->rate[i]) || rows_push(&r, &d, 1) || ds_reset(&d)) goto out;
+    for (size_t i = 0; i < s->ndist; i++) {
+        const cl_dist *cd = &m->dists[i];
+        const int rr = cd->sc->r;
+        for (int a = 0; a < rr; a++) {
+            int fail = 0;
+            if (cd->sc->kind == SCN_DIST_LINEAR) {
+                for (int k = 0; k < rr; k++)
+                    if (cd->sc->W[a * rr + k] != 0) fail |= ds_add(&d, cd->off + (size_t)k);
+                if (cd->varpi) fail |= ds_add_expr(&d, &c, cd->varpi[a]);
+            } else {
+                fail |= ds_add_expr(&d, &c, cd->rates[a]);
+            }
+            if (fail || rows_push(&r, &d, 1) || ds_reset(&d)) goto out;
+        }
+    }
+    for (size_t j = 0; j < s->nsub; j++) {
+        const deplist *l = &sub[s->inertia ? 0 : j];
+        if (ds_add_list(&d, l) || rows_push(&r, &d, (size_t)m->subs[j].ctl.L.size) || ds_reset(&d))
+            goto out;
+    }
+    if ((rc = sp_from_rows(ny, r.ptr, r.ind, &m->pat))) goto out;
+    /* Mark the entries of the actuator rows. */
+    rc = CFII_ENOMEM;
+    if (!(m->jvsub = calloc(m->pat->nnz + 1, sizeof *m->jvsub))) goto out;
+    for (size_t i = 0; i < ny; i++)
+        d.mark[i] = 0;
+    for (size_t j = 0; j < s->nsub; j++)
+        d.mark[cl_v_index(m, j)] = j + 1;
+    for (size_t e = 0; e < m->pat->nnz; e++)
+        m->jvsub[e] = d.mark[m->pat->rowind[e]];
+    rc = CFII_OK;
+out:
+    for (size_t i = 0; c.sig && i < s->nsignal; i++)
+        free(c.sig[i].idx);
+    for (size_t i = 0; c.dist && i < s->ndist; i++)
+        free(c.dist[i].idx);
+    for (size_t j = 0; sub && j < s->nsub; j++)
+        free(sub[j].idx);
+    free(sub);
+    free(c.dist);
+    free(c.sig);
+    free(r.ind);
+    free(r.ptr);
+    free(d.idx);
+    free(d.mark);
+    return rc;
+}
+
 cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg)
 {
     cfii_status rc = CFII_ENOMEM;
@@ -720,6 +963,7 @@ cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg)
     rc = CFII_ENOMEM;
     if (!(m->scratch = calloc(m->ny, sizeof *m->scratch))) goto out;
     if ((rc = build_columns(m))) goto out;
+    if ((rc = build_pattern(m))) goto out;
 
     /* Names used by expect and output.columns must exist. */
     rc = CFII_ESCENARIO;
@@ -816,6 +1060,8 @@ void cl_free(cl_model *m)
     free(m->cp);
     free(m->input_sub);
     free(m->jz);
+    free(m->jvsub);
+    sp_free(m->pat);
     free(m->xv);
     free(m->uv);
     free(m->dv);

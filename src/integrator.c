@@ -30,18 +30,30 @@
 #include <sundials/sundials_nonlinearsolver.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#ifdef CFII_HAVE_KLU
+#include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+#endif
 
 #if SUNDIALS_VERSION_MAJOR >= 7
 #define CFII_COMM_NULL SUN_COMM_NULL
+#define CFII_CSC SUN_CSC_MAT
 #else
 #define CFII_COMM_NULL NULL
+#define CFII_CSC CSC_MAT
 #endif
 
 typedef struct ud {
     cl_model *m;
     void *cvode;
     N_Vector ewt;
-    double *jtmp; /* 2*ny scratch for the Jacobian */
+    double *jtmp;  /* 3*ny scratch for the Jacobian */
+    double *jvals; /* its values in the pattern's order (dense matrix only) */
+    int sparse;    /* CVODE's matrix is compressed-column (KLU) */
+    size_t nnz, ngroups;
+    const size_t *colptr, *rowind;
+    size_t *vidx; /* per subsystem: index of v_j, and its saturation limit */
+    double *uM;
     long rhs_jac, projections;
     char errbuf[1024]; /* CVODE's last error message */
 } ud;
@@ -62,12 +74,44 @@ static int jac_fn(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *dat
     (void)t3;
     ud *u = data;
     sunrealtype h = 0;
+    const size_t ny = cl_size(u->m);
     CVodeGetCurrentStep(u->cvode, &h);
     CVodeGetErrWeights(u->cvode, u->ewt);
-    u->rhs_jac += (long)cl_size(u->m) + 1;
-    /* The dense matrix is column-major with leading dimension ny. */
-    return cl_jac(u->m, t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy),
-                  N_VGetArrayPointer(u->ewt), h, SUNDenseMatrix_Data(J), u->jtmp);
+    u->rhs_jac += (long)u->ngroups + 1;
+#ifdef CFII_HAVE_KLU
+    if (u->sparse) {
+        /* The pattern is CVODE's compressed-column matrix as it stands. */
+        sunindextype *cp = SUNSparseMatrix_IndexPointers(J), *ri = SUNSparseMatrix_IndexValues(J);
+        for (size_t k = 0; k <= ny; k++)
+            cp[k] = (sunindextype)u->colptr[k];
+        for (size_t e = 0; e < u->nnz; e++)
+            ri[e] = (sunindextype)u->rowind[e];
+        return cl_jac(u->m, t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy),
+                      N_VGetArrayPointer(u->ewt), h, SUNSparseMatrix_Data(J), u->jtmp);
+    }
+#endif
+    int rc = cl_jac(u->m, t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy),
+                    N_VGetArrayPointer(u->ewt), h, u->jvals, u->jtmp);
+    if (rc) return rc;
+    /* Scattered into the column-major dense matrix. */
+    double *D = SUNDenseMatrix_Data(J);
+    memset(D, 0, ny * ny * sizeof *D);
+    for (size_t k = 0; k < ny; k++)
+        for (size_t e = u->colptr[k]; e < u->colptr[k + 1]; e++)
+            D[k * ny + u->rowind[e]] = u->jvals[e];
+    return 0;
+}
+
+/* Saturation events: g_j = |v_j| - uM_j changes sign where u_j = sat(v_j)
+ * has its kink. */
+static int root_fn(sunrealtype t, N_Vector y, sunrealtype *g, void *data)
+{
+    (void)t;
+    const ud *u = data;
+    const double *yy = N_VGetArrayPointer(y);
+    for (size_t j = 0; j < cl_nsub(u->m); j++)
+        g[j] = fabs(yy[u->vidx[j]]) - u->uM[j];
+    return 0;
 }
 
 #if SUNDIALS_VERSION_MAJOR >= 7
@@ -435,6 +479,29 @@ static SUNLinearSolver lap_new(int n, SUNContext ctx)
 
 /* ------------------------------------------------------------------ run */
 
+/* The linear solver for a pattern of nnz entries in an ny x ny matrix: the
+ * scenario's choice, or for auto KLU when the matrix is large and sparse
+ * enough for its sparse LU to beat the dense one (docs/solver.md). */
+static scn_linsol pick_linsol(const scn_solver *o, size_t ny, size_t nnz)
+{
+    if (o->linear_solver != SCN_LS_AUTO) return o->linear_solver;
+#ifdef CFII_HAVE_KLU
+    if (o->jacobian == SCN_JAC_HYBRID && ny >= INTEG_KLU_MIN_SIZE &&
+        (double)nnz <= INTEG_KLU_MAX_DENSITY * (double)ny * (double)ny)
+        return SCN_LS_KLU;
+#else
+    (void)ny;
+    (void)nnz;
+#endif
+    return SCN_LS_DENSE;
+}
+
+const char *integ_linsol_name(scn_linsol ls)
+{
+    static const char *const names[] = {"auto", "dense", "klu", "lapack"};
+    return names[ls];
+}
+
 const char *integ_sundials_version(void)
 {
     return SUNDIALS_VERSION;
@@ -462,6 +529,19 @@ static const char *hint_for(int flag)
     }
 }
 
+/* Adds CVODE's counters to stats (CVodeReInit sets them to zero). */
+static void add_counts(void *cv, integ_stats *st)
+{
+    long v;
+    CVodeGetNumSteps(cv, &v), st->steps += v;
+    CVodeGetNumRhsEvals(cv, &v), st->rhs_evals += v;
+    CVodeGetNumJacEvals(cv, &v), st->jac_evals += v;
+    CVodeGetNumLinSolvSetups(cv, &v), st->lin_setups += v;
+    CVodeGetNumNonlinSolvIters(cv, &v), st->nonlin_iters += v;
+    CVodeGetNumNonlinSolvConvFails(cv, &v), st->nonlin_fails += v;
+    CVodeGetNumErrTestFails(cv, &v), st->err_fails += v;
+}
+
 #define CK(call)                                                                                   \
     do {                                                                                           \
         if ((flag = (call)) < 0) goto cvfail;                                                      \
@@ -487,7 +567,14 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     if (SUNContext_Create(CFII_COMM_NULL, &ctx)) goto out;
     if (!(y = N_VNew_Serial((sunindextype)ny, ctx))) goto out;
     if (!(atol = N_VClone(y)) || !(u.ewt = N_VClone(y))) goto out;
-    if (!(u.jtmp = malloc(2 * ny * sizeof *u.jtmp))) goto out;
+    cl_jac_pattern(m, &u.nnz, &u.colptr, &u.rowind, &u.ngroups);
+    const scn_linsol lsk = pick_linsol(o, ny, u.nnz);
+    stats->linear_solver = lsk;
+    stats->jac_nnz = (long)u.nnz;
+    stats->jac_groups = (long)u.ngroups;
+    u.sparse = lsk == SCN_LS_KLU;
+    if (!(u.jtmp = malloc(3 * ny * sizeof *u.jtmp))) goto out;
+    if (!u.sparse && !(u.jvals = malloc((u.nnz + 1) * sizeof *u.jvals))) goto out;
     if ((rc = cl_initial(m, N_VGetArrayPointer(y), msg))) goto out;
     rc = CFII_ESOLVER;
     N_VConst(o->atol, atol);
@@ -507,10 +594,23 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     CK(CVodeSVtolerances(cv, o->rtol, atol));
     CK(CVodeSetUserData(cv, &u));
     rc = CFII_ENOMEM;
-    if (!(A = SUNDenseMatrix((sunindextype)ny, (sunindextype)ny, ctx))) goto out;
-    if (!(LS = o->linear_solver == SCN_LS_LAPACK ? lap_new((int)ny, ctx)
-                                                 : SUNLinSol_Dense(y, A, ctx)))
+    if (u.sparse) {
+#ifdef CFII_HAVE_KLU
+        if (!(A = SUNSparseMatrix((sunindextype)ny, (sunindextype)ny, (sunindextype)u.nnz, CFII_CSC,
+                                  ctx)) ||
+            !(LS = SUNLinSol_KLU(y, A, ctx)))
+            goto out;
+#else
+        cfii_msgf(msg, "solver.linear_solver: klu: this cfii was built without KLU (SUNDIALS "
+                       "with SuiteSparse; scripts/build-sundials.sh)");
+        rc = CFII_ESCENARIO;
         goto out;
+#endif
+    } else {
+        if (!(A = SUNDenseMatrix((sunindextype)ny, (sunindextype)ny, ctx))) goto out;
+        if (!(LS = lsk == SCN_LS_LAPACK ? lap_new((int)ny, ctx) : SUNLinSol_Dense(y, A, ctx)))
+            goto out;
+    }
     rc = CFII_ESOLVER;
     CK(CVodeSetLinearSolver(cv, LS, A));
     if (o->jacobian == SCN_JAC_HYBRID) CK(CVodeSetJacFn(cv, jac_fn));
@@ -529,6 +629,22 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     CK(CVodeSetDeltaGammaMaxLSetup(cv, o->lsetup_dgamma));
     CK(CVodeSetLSetupFrequency(cv, o->lsetup_frequency));
     CK(CVodeSetStopTime(cv, s->tend));
+    if (o->saturation_restart) {
+        rc = CFII_ENOMEM;
+        const size_t ns = cl_nsub(m);
+        if (!(u.vidx = malloc((ns + 1) * sizeof *u.vidx)) ||
+            !(u.uM = malloc((ns + 1) * sizeof *u.uM)))
+            goto out;
+        for (size_t j = 0; j < ns; j++) {
+            cl_subinfo info;
+            cl_subsystem(m, j, &info);
+            u.vidx[j] = cl_v_index(m, j);
+            u.uM[j] = info.uM;
+        }
+        rc = CFII_ESOLVER;
+        CK(CVodeRootInit(cv, (int)ns, root_fn));
+        CK(CVodeSetNoInactiveRootWarn(cv));
+    }
 
     if ((rc = out(udata, t, N_VGetArrayPointer(y), msg))) goto out;
     long nout = (long)floor((s->tend - s->t0) / s->dt + 1e-9);
@@ -536,7 +652,14 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     for (long k = 1; k <= nout + extra; k++) {
         double tout = k <= nout ? s->t0 + (double)k * s->dt : s->tend;
         if (tout > s->tend) tout = s->tend;
-        flag = CVode(cv, tout, y, &t, CV_NORMAL);
+        while ((flag = CVode(cv, tout, y, &t, CV_NORMAL)) == CV_ROOT_RETURN) {
+            /* An input enters or leaves saturation: restart the BDF history
+             * there, so that no step straddles the kink of sat(v). */
+            add_counts(cv, stats);
+            stats->restarts++;
+            CK(CVodeReInit(cv, t, y));
+            CK(CVodeSetStopTime(cv, s->tend));
+        }
         if (flag < 0) goto cvfail;
         if ((rc = out(udata, tout, N_VGetArrayPointer(y), msg))) goto stats;
     }
@@ -563,16 +686,9 @@ cvfail : {
 }
 stats:
     if (cv) {
-        long v;
+        add_counts(cv, stats);
         int q;
         sunrealtype h;
-        CVodeGetNumSteps(cv, &v), stats->steps = v;
-        CVodeGetNumRhsEvals(cv, &v), stats->rhs_evals = v;
-        CVodeGetNumJacEvals(cv, &v), stats->jac_evals = v;
-        CVodeGetNumLinSolvSetups(cv, &v), stats->lin_setups = v;
-        CVodeGetNumNonlinSolvIters(cv, &v), stats->nonlin_iters = v;
-        CVodeGetNumNonlinSolvConvFails(cv, &v), stats->nonlin_fails = v;
-        CVodeGetNumErrTestFails(cv, &v), stats->err_fails = v;
         CVodeGetLastOrder(cv, &q), stats->order = q;
         CVodeGetLastStep(cv, &h), stats->last_step = h;
         stats->rhs_evals_jac = u.rhs_jac;
@@ -588,6 +704,9 @@ out:
     if (atol) N_VDestroy(atol);
     if (y) N_VDestroy(y);
     free(u.jtmp);
+    free(u.jvals);
+    free(u.vidx);
+    free(u.uM);
     if (ctx) SUNContext_Free(&ctx);
     return rc;
 }

@@ -8,6 +8,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "cfii/output.h"
 
+#include "cfii/numfmt.h"
+
 #include <errno.h>
 #include <fnmatch.h>
 #include <math.h>
@@ -41,6 +43,7 @@ struct out_run {
     long nrows;
     double t_last, settle;
     char *fbuf;
+    char *line; /* one CSV row: nsel numbers of at most NF_MAX bytes and separators */
 };
 
 cfii_status out_select(const cl_model *m, const scn_scenario *s, size_t **idx, size_t *n,
@@ -96,6 +99,7 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
         r->expect_col[i] = cl_column_index(m, s->expects[i].signal);
     if ((rc = out_select(m, s, &r->sel, &r->nsel, msg))) goto out;
     rc = CFII_ENOMEM;
+    if (!(r->line = malloc((r->nsel + 1) * (NF_MAX + 1)))) goto out;
     if (csv_path && !strcmp(csv_path, "-")) {
         r->f = stdout;
         r->to_stdout = 1;
@@ -134,13 +138,13 @@ cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg)
     }
     const double *row = r->row;
     if (r->f) {
-        char line[64];
+        char *p = r->line;
         for (size_t k = 0; k < r->nsel; k++) {
-            int len =
-                snprintf(line, sizeof line, "%s%.*g", k ? "," : "", s->precision, row[r->sel[k]]);
-            fwrite(line, 1, (size_t)len, r->f);
+            if (k) *p++ = ',';
+            p += nf_double(p, row[r->sel[k]], s->precision);
         }
-        fputc('\n', r->f);
+        *p++ = '\n';
+        fwrite(r->line, 1, (size_t)(p - r->line), r->f);
         if (ferror(r->f)) {
             cfii_msgf(msg, "cannot write %s: %s", r->partial_name ? r->partial_name : "stdout",
                       strerror(errno));
@@ -369,7 +373,10 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
             st->lin_setups, st->nonlin_iters, st->nonlin_fails, st->err_fails, st->projections,
             st->order);
     json_num(f, st->last_step);
-    fprintf(f, "}\n}\n");
+    fprintf(f,
+            ", \"linear_solver\": \"%s\", \"jacobian_nonzeros\": %ld, "
+            "\"jacobian_groups\": %ld}\n}\n",
+            integ_linsol_name(st->linear_solver), st->jac_nnz, st->jac_groups);
     int bad = ferror(f);
     bad |= fclose(f) != 0;
     if (bad || rename(tmp, path)) {
@@ -389,6 +396,7 @@ void out_free(out_run *r)
         fclose(r->f);
         remove(r->partial_name);
     }
+    free(r->line);
     free(r->fbuf);
     free(r->final_name);
     free(r->partial_name);

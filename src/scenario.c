@@ -1193,12 +1193,14 @@ static cfii_status read_solver(rd *r, yaml_node_t *n)
     static const char *const keys[] = {
         "rtol",     "atol",          "atol_v",           "max_steps",        "initial_step",
         "max_step", "max_order",     "nonlin_conv_coef", "max_nonlin_iters", "jacobian",
-        "newton",   "linear_solver", "lsetup_dgamma",    "lsetup_frequency", NULL};
+        "newton",   "linear_solver", "lsetup_dgamma",    "lsetup_frequency", "saturation_restart",
+        NULL};
     static const char *const jacs[] = {"hybrid", "dq", NULL};
     static const char *const newtons[] = {"projected", "stock", NULL};
-    static const char *const linsols[] = {"lapack", "dense", NULL};
+    static const char *const linsols[] = {"auto", "dense", "klu", "lapack", NULL};
+    static const char *const tf[] = {"false", "true", NULL};
     scn_solver *o = &r->s->solver;
-    yaml_node_t *vals[14];
+    yaml_node_t *vals[15];
     cfii_status rc = get_map(r, n, "solver", keys, vals);
     if (rc) return rc;
     double *dbl[] = {&o->rtol, &o->atol, &o->atol_v};
@@ -1246,12 +1248,19 @@ static cfii_status read_solver(rd *r, yaml_node_t *n)
         if ((rc = get_choice(r, vals[11], "solver.linear_solver", linsols, &v))) return rc;
         o->linear_solver = (scn_linsol)v;
     }
+    if (o->jacobian == SCN_JAC_DQ && o->linear_solver == SCN_LS_KLU)
+        return err(r, vals[11] ? vals[11] : vals[9],
+                   "solver.jacobian: dq needs a dense linear solver (CVODE has no sparse "
+                   "difference quotients); use linear_solver: dense or jacobian: hybrid");
     if (vals[12] && (rc = get_num(r, vals[12], "solver.lsetup_dgamma", &o->lsetup_dgamma)))
         return rc;
     if (vals[12] && (rc = check_pos(r, vals[12], "solver.lsetup_dgamma", o->lsetup_dgamma)))
         return rc;
     if (vals[13] &&
         (rc = get_long(r, vals[13], "solver.lsetup_frequency", 1, &o->lsetup_frequency)))
+        return rc;
+    if (vals[14] &&
+        (rc = get_choice(r, vals[14], "solver.saturation_restart", tf, &o->saturation_restart)))
         return rc;
     return CFII_OK;
 }
@@ -1639,9 +1648,10 @@ cfii_status scn_load_buffer(const char *path, const unsigned char *buf, size_t l
                              .max_nonlin_iters = 3,
                              .jacobian = SCN_JAC_HYBRID,
                              .newton = SCN_NEWTON_PROJECTED,
-                             .linear_solver = SCN_LS_LAPACK,
+                             .linear_solver = SCN_LS_AUTO,
                              .lsetup_dgamma = 0.3,
-                             .lsetup_frequency = 20};
+                             .lsetup_frequency = 20,
+                             .saturation_restart = 1};
     s->precision = 10;
 
     struct sha256_ctx sha;

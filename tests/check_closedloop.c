@@ -101,8 +101,12 @@ static void jacobian_at(const char *path, char *const *sets, size_t nsets, unsig
     ck_assert_int_eq(cl_build(s, &m, &msg), CFII_OK);
     size_t n = cl_size(m);
     double *y = calloc(n, sizeof *y), *fy = calloc(n, sizeof *fy), *ewt = calloc(n, sizeof *ewt);
-    double *J = calloc(n * n, sizeof *J), *tmp = calloc(2 * n, sizeof *tmp);
+    double *J = calloc(n * n, sizeof *J), *tmp = calloc(3 * n, sizeof *tmp);
     double *yp = calloc(n, sizeof *yp), *fp = calloc(n, sizeof *fp), *fm = calloc(n, sizeof *fm);
+    size_t nnz, ng;
+    const size_t *cp, *ri;
+    cl_jac_pattern(m, &nnz, &cp, &ri, &ng);
+    double *vals = calloc(nnz, sizeof *vals);
     ck_assert_int_eq(cl_initial(m, y, &msg), CFII_OK);
     srand(seed);
     for (int trial = 0; trial < 5; trial++) {
@@ -113,7 +117,12 @@ static void jacobian_at(const char *path, char *const *sets, size_t nsets, unsig
         ck_assert_int_eq(cl_rhs(m, t, yp, fy), 0);
         for (size_t i = 0; i < n; i++)
             ewt[i] = 1 / (1e-7 * fabs(yp[i]) + 1e-8);
-        ck_assert_int_eq(cl_jac(m, t, yp, fy, ewt, 1e-3, J, tmp), 0);
+        ck_assert_int_eq(cl_jac(m, t, yp, fy, ewt, 1e-3, vals, tmp), 0);
+        /* Scattered from the pattern: entries outside it are zero. */
+        memset(J, 0, n * n * sizeof *J);
+        for (size_t k = 0; k < n; k++)
+            for (size_t e = cp[k]; e < cp[k + 1]; e++)
+                J[k * n + ri[e]] = vals[e];
         double worst = 0;
         size_t wi = 0, wk = 0;
         for (size_t k = 0; k < n; k++) {
@@ -145,10 +154,79 @@ static void jacobian_at(const char *path, char *const *sets, size_t nsets, unsig
                       "%s trial %d: Jacobian differs by %g (relative) at d %s' / d %s", path, trial,
                       worst, ni, nk);
     }
-    free(y), free(fy), free(ewt), free(J), free(tmp), free(yp), free(fp), free(fm);
+    free(y), free(fy), free(ewt), free(J), free(tmp), free(yp), free(fp), free(fm), free(vals);
     cl_free(m);
     scn_free(s);
 }
+
+/* Column grouping against one column at a time, at random states: when the
+ * structural pattern holds every dependency, a row's value never sees the
+ * other columns of its group, so the two Jacobians are equal bit for bit. A
+ * missed dependency shows as a difference. Returns the number of groups. */
+static size_t grouping_at(const char *path, char *const *sets, size_t nsets, unsigned seed)
+{
+    scn_scenario *s = NULL;
+    cl_model *m = NULL;
+    cfii_msg msg;
+    ck_assert_msg(scn_load(path, sets, nsets, &s, &msg) == CFII_OK, "%s", msg.text);
+    ck_assert_msg(cl_build(s, &m, &msg) == CFII_OK, "%s", msg.text);
+    size_t n = cl_size(m), nnz, ng;
+    const size_t *cp, *ri;
+    cl_jac_pattern(m, &nnz, &cp, &ri, &ng);
+    double *y = calloc(n, sizeof *y), *yp = calloc(n, sizeof *yp), *fy = calloc(n, sizeof *fy);
+    double *ewt = calloc(n, sizeof *ewt), *tmp = calloc(3 * n, sizeof *tmp);
+    double *ga = calloc(5 * nnz, sizeof *ga), *ua = calloc(5 * nnz, sizeof *ua);
+    double *yt = calloc(5 * n, sizeof *yt);
+    ck_assert_int_eq(cl_initial(m, y, &msg), CFII_OK);
+    srand(seed);
+    for (int pass = 0; pass < 2; pass++) {
+        for (int trial = 0; trial < 5; trial++) {
+            double *st = yt + (size_t)trial * n;
+            if (pass == 0)
+                for (size_t i = 0; i < n; i++)
+                    st[i] = y[i] * (1 + 0.2 * (rand() / (double)RAND_MAX - 0.5)) +
+                            0.05 * (rand() / (double)RAND_MAX - 0.5);
+            memcpy(yp, st, n * sizeof *yp);
+            double t = 0.3 * trial;
+            ck_assert_int_eq(cl_rhs(m, t, yp, fy), 0);
+            for (size_t i = 0; i < n; i++)
+                ewt[i] = 1 / (1e-7 * fabs(yp[i]) + 1e-8);
+            double *out = (pass == 0 ? ga : ua) + (size_t)trial * nnz;
+            ck_assert_int_eq(cl_jac(m, t, yp, fy, ewt, 1e-3, out, tmp), 0);
+        }
+        if (pass == 0) cl_jac_ungroup(m);
+    }
+    for (size_t k = 0; k < n; k++)
+        for (size_t e = cp[k]; e < cp[k + 1]; e++)
+            for (int trial = 0; trial < 5; trial++) {
+                size_t a = (size_t)trial * nnz + e;
+                if (ga[a] == ua[a]) continue;
+                char ni[256], nk[256];
+                cl_state_name(m, ri[e], ni, sizeof ni);
+                cl_state_name(m, k, nk, sizeof nk);
+                ck_abort_msg("%s: grouped and single-column Jacobians differ at d %s' / d %s: "
+                             "%.17g against %.17g",
+                             path, ni, nk, ga[a], ua[a]);
+            }
+    printf("grouping %s: %zu states, %zu of %zu entries in the pattern, %zu groups\n", path, n, nnz,
+           n * n, ng);
+    free(y), free(yp), free(fy), free(ewt), free(tmp), free(ga), free(ua), free(yt);
+    cl_free(m);
+    scn_free(s);
+    return ng;
+}
+
+START_TEST(grouped_jacobian_equals_column_by_column)
+{
+    char *nuss[] = {"controller.last_step=nussbaum", "controller.adaptation=lyapunov"};
+    size_t n1 = grouping_at(src_path("scenarios/example1.yaml"), NULL, 0, 11);
+    ck_assert_uint_lt(n1, 36);
+    grouping_at(src_path("scenarios/example1.yaml"), nuss, 2, 12);
+    grouping_at(src_path("scenarios/example2_usv.yaml"), NULL, 0, 13);
+    grouping_at(src_path("tests/data/mimo3.yaml"), NULL, 0, 14);
+    grouping_at(src_path("tests/data/filter.yaml"), NULL, 0, 15);
+}
+END_TEST
 
 START_TEST(jacobian_matches_difference_quotients)
 {
@@ -208,6 +286,7 @@ int main(void)
     tcase_add_test(tc, command_filter_exact);
     tcase_add_test(tc, initial_state_section5);
     tcase_add_test(tc, jacobian_matches_difference_quotients);
+    tcase_add_test(tc, grouped_jacobian_equals_column_by_column);
     tcase_add_test(tc, any_orders_and_sizes);
     tcase_add_test(tc, non_finite_rate_is_reported);
     suite_add_tcase(s, tc);

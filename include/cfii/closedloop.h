@@ -31,12 +31,23 @@ int cl_rhs(cl_model *m, double t, const double *y, double *ydot);
 /* Describes the last non-finite value cl_rhs met ("derivative of s1.v at t = ..."). */
 int cl_bad(const cl_model *m, char *buf, size_t size);
 
-/* Jacobian, column-major with leading dimension ny: difference quotients for
- * the smooth part (CVODE's increments, from the error weights ewt, the step h
- * and f(t, y) in fy) and the exact derivative of w in each actuator row.
- * tmp must hold 2*ny doubles. Returns like cl_rhs. */
+/* Jacobian, as the values of the structural pattern of cl_jac_pattern in
+ * its compressed-column order: difference quotients for the smooth part, one
+ * right-hand side per group of columns that share no row (Curtis-Powell-Reid;
+ * CVODE's increments, from the error weights ewt, the step h and f(t, y) in
+ * fy), and the exact derivative of w in each actuator row by the chain rule.
+ * tmp must hold 3*ny doubles. Returns like cl_rhs. */
 int cl_jac(cl_model *m, double t, const double *y, const double *fy, const double *ewt, double h,
            double *J, double *tmp);
+
+/* The pattern (with the diagonal): nnz entries, column pointers (ny + 1) and
+ * row indices ascending in each column; and the number of column groups, so
+ * that cl_jac costs ngroups + 1 right-hand sides. */
+void cl_jac_pattern(const cl_model *m, size_t *nnz, const size_t **colptr, const size_t **rowind,
+                    size_t *ngroups);
+
+/* Puts every column in a group of its own (the plain difference quotient). */
+void cl_jac_ungroup(cl_model *m);
 
 /* Name of state component i ("x11", "d1.eta1", "s1.v", "s1.zf2", ...). */
 void cl_state_name(const cl_model *m, size_t i, char *buf, size_t size);

@@ -13,9 +13,20 @@ typedef struct integ_stats {
     long steps, rhs_evals, jac_evals, lin_setups, nonlin_iters, nonlin_fails, err_fails;
     long rhs_evals_jac; /* right-hand sides spent on the Jacobian */
     long projections;   /* actuator-row scalar solves (projected Newton) */
+    long restarts;      /* BDF restarts at saturation events */
     double t_reached, last_step;
     int order;
+    scn_linsol linear_solver; /* the one used (never auto) */
+    long jac_nnz, jac_groups; /* the Jacobian's pattern: entries, column groups */
 } integ_stats;
+
+/* solver.linear_solver: auto takes KLU (when built with it) for a Jacobian
+ * of at least this size whose pattern is at most this dense. */
+#define INTEG_KLU_MIN_SIZE 100
+#define INTEG_KLU_MAX_DENSITY 0.2
+
+/* "dense", "klu", ... */
+const char *integ_linsol_name(scn_linsol ls);
 
 /* Called at each output time with the state there; a non-zero return stops
  * the run with that status (it should have set the message). */

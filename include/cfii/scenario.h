@@ -97,7 +97,9 @@ typedef enum scn_adaptation { SCN_ADAPT_II, SCN_ADAPT_LYAPUNOV } scn_adaptation;
 typedef enum scn_last_step { SCN_LAST_BOUNDING, SCN_LAST_NUSSBAUM } scn_last_step;
 typedef enum scn_jacobian { SCN_JAC_HYBRID, SCN_JAC_DQ } scn_jacobian;
 typedef enum scn_newton { SCN_NEWTON_PROJECTED, SCN_NEWTON_STOCK } scn_newton;
-typedef enum scn_linsol { SCN_LS_LAPACK, SCN_LS_DENSE } scn_linsol;
+/* The linear solver of the Newton iteration; auto picks dense or KLU by the
+ * size and density of the Jacobian's pattern (docs/solver.md). */
+typedef enum scn_linsol { SCN_LS_AUTO, SCN_LS_DENSE, SCN_LS_KLU, SCN_LS_LAPACK } scn_linsol;
 
 typedef struct scn_solver {
     double rtol, atol;
@@ -111,8 +113,9 @@ typedef struct scn_solver {
     scn_jacobian jacobian;
     scn_newton newton;
     scn_linsol linear_solver;
-    double lsetup_dgamma;  /* refactor when gamma changes by more than this (CVODE's dgmax) */
-    long lsetup_frequency; /* and at least every this many steps (CVODE's msbp) */
+    double lsetup_dgamma;   /* refactor when gamma changes by more than this (CVODE's dgmax) */
+    long lsetup_frequency;  /* and at least every this many steps (CVODE's msbp) */
+    int saturation_restart; /* restart BDF where an input enters or leaves saturation */
 } scn_solver;
 
 typedef struct scn_expect {
