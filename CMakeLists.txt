@@ -15,12 +15,14 @@ if(NOT SUNDIALS_DIR AND EXISTS "${PROJECT_SOURCE_DIR}/.deps/sundials/lib/cmake/s
 endif()
 find_package(SUNDIALS CONFIG REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
 message(STATUS "SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}")
-# KLU (SuiteSparse's sparse LU) when this SUNDIALS was built with it.
-if(TARGET SUNDIALS::sunlinsolklu AND TARGET SUNDIALS::sunmatrixsparse)
-  set(CFII_KLU SUNDIALS::sunlinsolklu SUNDIALS::sunmatrixsparse)
-  message(STATUS "SUNDIALS has KLU")
+# KLU (SuiteSparse's sparse LU) on SUNDIALS' compressed-column matrix.
+find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse)
+if(KLU_INCLUDE_DIR AND TARGET SUNDIALS::sunmatrixsparse)
+  set(CFII_KLU SUNDIALS::sunmatrixsparse)
+  set(CFII_KLU_LIBS klu amd colamd btf suitesparseconfig)
+  message(STATUS "KLU from ${KLU_INCLUDE_DIR}")
 else()
-  message(WARNING "this SUNDIALS has no KLU: only dense linear solvers")
+  message(WARNING "no KLU (Debian: libsuitesparse-dev): only dense linear solvers")
 endif()
 find_package(muparser CONFIG REQUIRED)
 find_package(fmt CONFIG REQUIRED)
@@ -40,15 +42,13 @@ if(CFII_STATIC_DEPS)
     set(CFII_DEPS ${CFII_YAML_A} ${CFII_NETTLE_A})
     include_directories(${YAML_INCLUDE_DIRS} ${NETTLE_INCLUDE_DIRS})
   endif()
-  if(TARGET SUNDIALS::KLU)
-    set(klu_a "")
-    foreach(l klu amd colamd btf suitesparseconfig)
-      find_library(CFII_${l}_A NAMES lib${l}.a)
-      list(APPEND klu_a ${CFII_${l}_A})
-    endforeach()
-    if(NOT klu_a MATCHES "NOTFOUND")
-      set_property(TARGET SUNDIALS::KLU PROPERTY INTERFACE_LINK_LIBRARIES "${klu_a}")
-    endif()
+  set(klu_a "")
+  foreach(l ${CFII_KLU_LIBS})
+    find_library(CFII_${l}_A NAMES lib${l}.a)
+    list(APPEND klu_a ${CFII_${l}_A})
+  endforeach()
+  if(NOT klu_a MATCHES "NOTFOUND")
+    set(CFII_KLU_LIBS ${klu_a})
   endif()
   # The reference LAPACK and BLAS (Debian's liblapack-dev and libblas-dev),
   # not OpenBLAS, whose thread pool starts with the process: cfii's LAPACK
@@ -78,13 +78,16 @@ add_library(cfii_core STATIC
   src/sparsity.c src/closedloop.c src/integrator.c src/output.c src/run.c src/sweep.c src/batch.c src/cli.c
   src/numfmt.cc)
 target_include_directories(cfii_core PUBLIC include)
+if(CFII_KLU)
+  target_include_directories(cfii_core PRIVATE ${KLU_INCLUDE_DIR})
+endif()
 target_compile_options(cfii_core PRIVATE -Wall -Wextra -Werror)
 set_source_files_properties(src/numfmt.cc PROPERTIES COMPILE_OPTIONS "-std=c++17")
 target_compile_definitions(cfii_core PRIVATE CFII_VERSION="${PROJECT_VERSION}"
                            $<$<BOOL:${CFII_KLU}>:CFII_HAVE_KLU>)
 target_link_libraries(cfii_core
   PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
-         ${CFII_KLU} muparser::muparser fmt::fmt-header-only ${CFII_DEPS} ${LAPACK_LIBRARIES} m)
+         ${CFII_KLU} ${CFII_KLU_LIBS} muparser::muparser fmt::fmt-header-only ${CFII_DEPS} ${LAPACK_LIBRARIES} m)
 
 # libFuzzer targets (scripts/fuzz.sh configures this with clang).
 option(CFII_FUZZ "build the libFuzzer targets in fuzz/ (needs clang)" OFF)

@@ -1,7 +1,6 @@
 #!/usr/bin/env bash
 # Builds CVODE from Debian's own source package of SUNDIALS 6.4.1 with
-# optimisation, into .deps/sundials (static, position-independent), with
-# the KLU sparse direct solver of the system's SuiteSparse.
+# optimisation, into .deps/sundials (static, position-independent).
 #
 # Why: Debian 12's binary libsundials is compiled without optimisation (its
 # functions keep every local on the stack), which makes CVODE's vector and
@@ -16,9 +15,7 @@
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 prefix="$top/.deps/sundials"
-# Built already, with KLU (the sparse direct solver, from SuiteSparse).
-[ -f "$prefix/lib/cmake/sundials/SUNDIALSConfig.cmake" ] && [ -f "$prefix/include/sunlinsol/sunlinsol_klu.h" ] && exit 0
-rm -rf "$prefix"
+[ -f "$prefix/lib/cmake/sundials/SUNDIALSConfig.cmake" ] && exit 0
 work="$top/.deps/sundials-src"
 rm -rf "$work"
 mkdir -p "$work/lists/partial" "$work/parts"
@@ -48,8 +45,6 @@ cmake -S "$src" -B "$work/build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREF
     -DBUILD_CVODE=ON -DBUILD_ARKODE=OFF -DBUILD_CVODES=OFF -DBUILD_IDA=OFF -DBUILD_IDAS=OFF \
     -DBUILD_KINSOL=OFF -DBUILD_SHARED_LIBS=OFF -DBUILD_STATIC_LIBS=ON -DEXAMPLES_ENABLE_C=OFF \
     -DEXAMPLES_INSTALL=OFF -DBUILD_FORTRAN_MODULE_INTERFACE=OFF \
-    -DENABLE_KLU=ON -DKLU_INCLUDE_DIR=/usr/include/suitesparse \
-    -DKLU_LIBRARY_DIR=/usr/lib/x86_64-linux-gnu \
     -DCMAKE_POSITION_INDEPENDENT_CODE=ON >"$work/build.log" 2>&1
 cmake --build "$work/build" -j"$(nproc)" >>"$work/build.log" 2>&1
 cmake --install "$work/build" >>"$work/build.log" 2>&1

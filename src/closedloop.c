@@ -370,10 +370,20 @@ size_t cl_v_index(const cl_model *m, size_t j)
     return m->subs[j].off + (size_t)m->subs[j].ctl.L.v;
 }
 
-double cl_vrate(const cl_model *m, size_t j, double v, const double *y)
+double cl_vrate(const cl_model *m, size_t j, double v, double chihat)
 {
     const cl_subsys *b = &m->subs[j];
-    return ctl_vrate(&b->ctl, &b->work, v, y[b->off + b->ctl.L.chihat]);
+    return ctl_vrate(&b->ctl, &b->work, v, chihat);
+}
+
+void cl_chirate(const cl_model *m, size_t j, double v, double *a, double *b)
+{
+    ctl_chirate(&m->subs[j].ctl, &m->subs[j].work, v, a, b);
+}
+
+size_t cl_chihat_index(const cl_model *m, size_t j)
+{
+    return m->subs[j].off + (size_t)m->subs[j].ctl.L.chihat;
 }
 
 size_t cl_ncolumns(const cl_model *m)

@@ -282,6 +282,20 @@ void ctl_dw(const ctl_sub *s, const ctl_work *w, double chihat, double *dz, doub
     *dchihat = da * wbar;
 }
 
+void ctl_chirate(const ctl_sub *s, const ctl_work *w, double v, double *a, double *b)
+{
+    double chi, g = ctl_g(s->uM, v, &chi);
+    double z = g + w->z_rest;
+    double wbar = s->k_last * z - chi * s->h * v + w->wbar_rest;
+    if (s->last_step == CTL_NUSSBAUM) {
+        *a = s->gamma_N * wbar * z;
+        *b = 0;
+    } else {
+        *a = s->psi * wbar * z;
+        *b = -s->psi * s->Psi;
+    }
+}
+
 double ctl_vrate(const ctl_sub *s, const ctl_work *w, double v, double chihat)
 {
     double chi, g = ctl_g(s->uM, v, &chi);

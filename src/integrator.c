@@ -31,7 +31,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #ifdef CFII_HAVE_KLU
-#include <sunlinsol/sunlinsol_klu.h>
+#include <klu.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 #endif
 
@@ -165,12 +165,25 @@ static int pn_initialize(SUNNonlinearSolver nls)
     return SUN_NLS_SUCCESS;
 }
 
-/* Residual of actuator row j of the BDF system as a function of its
- * correction c: rl1*zn1_v + c - gamma * v'(ypred_v + c). */
-static double row_res(const cl_model *m, size_t j, double a, double gamma, double vp, double c,
-                      const double *y)
+/* The chihat row of the BDF system, rl1*zn1_ch + c_ch - gamma chihat' = 0,
+ * solved for chihat given v: chihat' = a(v) + b chihat is affine in chihat. */
+static double row_chihat(const cl_model *m, size_t j, double v, double ach, double gamma,
+                         double chp)
 {
-    return a + c - gamma * cl_vrate(m, j, vp + c, y);
+    double a, b;
+    cl_chirate(m, j, v, &a, &b);
+    double c = (gamma * (a + b * chp) - ach) / (1 - gamma * b);
+    return chp + c;
+}
+
+/* Residual of actuator row j of the BDF system as a function of its
+ * correction c, with chihat_j following v_j through its own row:
+ * rl1*zn1_v + c - gamma * v'(ypred_v + c, chihat(ypred_v + c)). */
+static double row_res(const cl_model *m, size_t j, double a, double gamma, double vp, double c,
+                      double ach, double chp)
+{
+    const double v = vp + c;
+    return a + c - gamma * cl_vrate(m, j, v, row_chihat(m, j, v, ach, gamma, chp));
 }
 
 /* Solves every actuator row exactly for its correction, the rest held; adds
@@ -190,9 +203,10 @@ static int project(pn *p, N_Vector ycor, void *cvode)
         y[i] = yp[i] + yc[i];
     if (cl_rhs(m, tcur, y, N_VGetArrayPointer(fn)) != 0) return 1;
     for (size_t j = 0; j < cl_nsub(m); j++) {
-        size_t iv = cl_v_index(m, j);
+        const size_t iv = cl_v_index(m, j), ich = cl_chihat_index(m, j);
         const double a = rl1 * z1[iv], vp = yp[iv], c0 = yc[iv];
-        double lo = c0, hi = c0, flo = row_res(m, j, a, gamma, vp, lo, y), fhi = flo;
+        const double ach = rl1 * z1[ich], chp = yp[ich];
+        double lo = c0, hi = c0, flo = row_res(m, j, a, gamma, vp, lo, ach, chp), fhi = flo;
         if (flo == 0) continue;
         /* Bracket: step away from c0 in the downhill direction, doubling. */
         double step = fmax(1e-8 * fmax(fabs(vp + c0), 1.0), fabs(flo) / (1.0 + gamma * 1e3));
@@ -202,12 +216,12 @@ static int project(pn *p, N_Vector ycor, void *cvode)
                 hi = lo;
                 fhi = flo;
                 lo = hi - step;
-                flo = row_res(m, j, a, gamma, vp, lo, y);
+                flo = row_res(m, j, a, gamma, vp, lo, ach, chp);
             } else {
                 lo = hi;
                 flo = fhi;
                 hi = lo + step;
-                fhi = row_res(m, j, a, gamma, vp, hi, y);
+                fhi = row_res(m, j, a, gamma, vp, hi, ach, chp);
             }
             if (!isfinite(flo) || !isfinite(fhi)) break;
             if ((flo <= 0 && fhi >= 0)) {
@@ -224,7 +238,7 @@ static int project(pn *p, N_Vector ycor, void *cvode)
              it++) {
             c = (lo * fhi - hi * flo) / (fhi - flo);
             if (!(c > lo && c < hi)) c = 0.5 * (lo + hi);
-            double fc = row_res(m, j, a, gamma, vp, c, y);
+            double fc = row_res(m, j, a, gamma, vp, c, ach, chp);
             if (fc == 0) {
                 lo = hi = c;
                 break;
@@ -244,6 +258,10 @@ static int project(pn *p, N_Vector ycor, void *cvode)
         c = fabs(flo) < fabs(fhi) ? lo : hi;
         dl[iv] += c - c0;
         yc[iv] = c;
+        /* chihat_j from its own row at the new v_j. */
+        const double cch = row_chihat(m, j, vp + c, ach, gamma, chp) - chp;
+        dl[ich] += cch - yc[ich];
+        yc[ich] = cch;
         p->u->projections++;
     }
     return 0;
@@ -415,9 +433,9 @@ static SUNLinearSolver_ID lap_getid(SUNLinearSolver ls)
     return SUNLINEARSOLVER_CUSTOM;
 }
 
-static int lap_initialize(SUNLinearSolver ls)
+static int lap_initialize_any(SUNLinearSolver ls)
 {
-    LAP(ls)->lastflag = 0;
+    (void)ls;
     return SUNLS_SUCCESS;
 }
 
@@ -469,13 +487,105 @@ static SUNLinearSolver lap_new(int n, SUNContext ctx)
     l->n = n;
     ls->ops->gettype = lap_gettype;
     ls->ops->getid = lap_getid;
-    ls->ops->initialize = lap_initialize;
+    ls->ops->initialize = lap_initialize_any;
     ls->ops->setup = lap_setup;
     ls->ops->solve = lap_solve;
     ls->ops->lastflag = lap_lastflag;
     ls->ops->free = lap_free;
     return ls;
 }
+
+#ifdef CFII_HAVE_KLU
+/* ------------------------------------------ KLU as CVODE's linear solver */
+
+/* A SUNLinearSolver over SuiteSparse's KLU on CVODE's compressed-column
+ * matrix. The fill-reducing ordering is computed once (the pattern is
+ * fixed), and every setup factors again with partial pivoting: the Newton
+ * matrix I - gamma J has entries of 1e14 in the actuator rows that come and
+ * go with the sliding layer, and the pivots of an earlier factorisation
+ * (what SUNDIALS' own KLU module keeps, with klu_refactor) can be useless
+ * for it. */
+typedef struct kluls {
+    klu_l_common common;
+    klu_l_symbolic *sym;
+    klu_l_numeric *num;
+    long lastflag;
+} kluls;
+
+_Static_assert(sizeof(sunindextype) == sizeof(SuiteSparse_long), "KLU and SUNDIALS indices");
+
+#define KLS(ls) ((kluls *)(ls)->content)
+
+static int klu_setup(SUNLinearSolver ls, SUNMatrix A)
+{
+    kluls *k = KLS(ls);
+    SuiteSparse_long n = (SuiteSparse_long)SUNSparseMatrix_NP(A);
+    SuiteSparse_long *Ap = (SuiteSparse_long *)SUNSparseMatrix_IndexPointers(A);
+    SuiteSparse_long *Ai = (SuiteSparse_long *)SUNSparseMatrix_IndexValues(A);
+    if (!k->sym && !(k->sym = klu_l_analyze(n, Ap, Ai, &k->common))) {
+        k->lastflag = k->common.status;
+        return SUNLS_PACKAGE_FAIL_UNREC;
+    }
+    if (k->num) klu_l_free_numeric(&k->num, &k->common);
+    k->num = klu_l_factor(Ap, Ai, SUNSparseMatrix_Data(A), k->sym, &k->common);
+    k->lastflag = k->common.status;
+    if (!k->num)
+        return k->common.status == KLU_SINGULAR ? SUNLS_LUFACT_FAIL : SUNLS_PACKAGE_FAIL_UNREC;
+    return SUNLS_SUCCESS;
+}
+
+static int klu_solve_fn(SUNLinearSolver ls, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype tol)
+{
+    (void)A;
+    (void)tol;
+    kluls *k = KLS(ls);
+    N_VScale(1.0, b, x);
+    SuiteSparse_long n = (SuiteSparse_long)N_VGetLength(x);
+    int ok = (int)klu_l_solve(k->sym, k->num, n, 1, N_VGetArrayPointer(x), &k->common);
+    k->lastflag = k->common.status;
+    return ok ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_UNREC;
+}
+
+static sunindextype klu_lastflag(SUNLinearSolver ls)
+{
+    return (sunindextype)KLS(ls)->lastflag;
+}
+
+static int klu_free_fn(SUNLinearSolver ls)
+{
+    if (!ls) return SUNLS_SUCCESS;
+    kluls *k = ls->content;
+    if (k) {
+        if (k->num) klu_l_free_numeric(&k->num, &k->common);
+        if (k->sym) klu_l_free_symbolic(&k->sym, &k->common);
+        free(k);
+        ls->content = NULL;
+    }
+    SUNLinSolFreeEmpty(ls);
+    return SUNLS_SUCCESS;
+}
+
+static SUNLinearSolver klu_new(SUNContext ctx)
+{
+    SUNLinearSolver ls = SUNLinSolNewEmpty(ctx);
+    if (!ls) return NULL;
+    kluls *k = calloc(1, sizeof *k);
+    ls->content = k;
+    if (!k) {
+        klu_free_fn(ls);
+        return NULL;
+    }
+    klu_l_defaults(&k->common);
+    ls->ops->gettype = lap_gettype;
+    ls->ops->getid = lap_getid;
+    ls->ops->initialize = lap_initialize_any;
+    ls->ops->setup = klu_setup;
+    ls->ops->solve = klu_solve_fn;
+    ls->ops->lastflag = klu_lastflag;
+    ls->ops->free = klu_free_fn;
+    return ls;
+}
+#endif
 
 /* ------------------------------------------------------------------ run */
 
@@ -598,7 +708,7 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
 #ifdef CFII_HAVE_KLU
         if (!(A = SUNSparseMatrix((sunindextype)ny, (sunindextype)ny, (sunindextype)u.nnz, CFII_CSC,
                                   ctx)) ||
-            !(LS = SUNLinSol_KLU(y, A, ctx)))
+            !(LS = klu_new(ctx)))
             goto out;
 #else
         cfii_msgf(msg, "solver.linear_solver: klu: this cfii was built without KLU (SUNDIALS "

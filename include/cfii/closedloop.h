@@ -56,9 +56,12 @@ void cl_state_name(const cl_model *m, size_t i, char *buf, size_t size);
 size_t cl_nsub(const cl_model *m);
 size_t cl_v_index(const cl_model *m, size_t j);
 
-/* v_j' as a function of v_j alone at the last evaluation (for the projected
- * Newton iteration): chihat is taken from y. */
-double cl_vrate(const cl_model *m, size_t j, double v, const double *y);
+/* For the projected Newton iteration, at the last evaluation with everything
+ * but v_j and chihat_j held: v_j' as a function of both, and chihat_j' =
+ * a(v_j) + b chihat_j. */
+double cl_vrate(const cl_model *m, size_t j, double v, double chihat);
+void cl_chirate(const cl_model *m, size_t j, double v, double *a, double *b);
+size_t cl_chihat_index(const cl_model *m, size_t j);
 
 /* Signals, in CSV order: t, plant states, disturbances, then per subsystem
  * S.yr, S.y, S.e, S.v, S.u, S.w, S.chihat (S.nussbaum_X), S.est<i>_<k>, S.dhat<i>. */

@@ -103,7 +103,11 @@ double ctl_g(double uM, double v, double *chi);
 void ctl_dw(const ctl_sub *s, const ctl_work *w, double chihat, double *dz, double *dwbar,
             double *dchihat);
 
-/* v' as a function of v alone, everything else held at the last evaluation. */
+/* chihat' = a(v) + b chihat, everything but v and chihat held at the last
+ * evaluation ((39), or X' of the Nussbaum law). */
+void ctl_chirate(const ctl_sub *s, const ctl_work *w, double v, double *a, double *b);
+
+/* v' as a function of v and chihat, everything else held at the last evaluation. */
 double ctl_vrate(const ctl_sub *s, const ctl_work *w, double v, double chihat);
 
 #endif
