@@ -54,25 +54,36 @@ typedef struct ud {
     const size_t *colptr, *rowind;
     size_t *vidx; /* per subsystem: index of v_j, and its saturation limit */
     double *uM;
+    int timing; /* solver.timing: clock the parts below (integ_stats) */
+    double t_rhs, t_jac, t_setup, t_solve, t_proj;
     long rhs_jac, projections;
     char errbuf[1024]; /* CVODE's last error message */
 } ud;
 
 /* ------------------------------------------------------------ callbacks */
 
+/* Adds the seconds since *t0 to *acc when timing is on. */
+static void clock_add(const ud *u, double t0, double *acc)
+{
+    if (u->timing) *acc += cfii_now() - t0;
+}
+
+static double clock_start(const ud *u)
+{
+    return u->timing ? cfii_now() : 0;
+}
+
 static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *data)
 {
     ud *u = data;
-    return cl_rhs(u->m, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    double t0 = clock_start(u);
+    int rc = cl_rhs(u->m, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    clock_add(u, t0, &u->t_rhs);
+    return rc;
 }
 
-static int jac_fn(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *data, N_Vector t1,
-                  N_Vector t2, N_Vector t3)
+static int jac_eval(ud *u, sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J)
 {
-    (void)t1;
-    (void)t2;
-    (void)t3;
-    ud *u = data;
     sunrealtype h = 0;
     const size_t ny = cl_size(u->m);
     CVodeGetCurrentStep(u->cvode, &h);
@@ -100,6 +111,19 @@ static int jac_fn(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *dat
         for (size_t e = u->colptr[k]; e < u->colptr[k + 1]; e++)
             D[k * ny + u->rowind[e]] = u->jvals[e];
     return 0;
+}
+
+static int jac_fn(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *data, N_Vector t1,
+                  N_Vector t2, N_Vector t3)
+{
+    (void)t1;
+    (void)t2;
+    (void)t3;
+    ud *u = data;
+    double t0 = clock_start(u);
+    int rc = jac_eval(u, t, y, fy, J);
+    clock_add(u, t0, &u->t_jac);
+    return rc;
 }
 
 /* Saturation events: g_j = |v_j| - uM_j changes sign where u_j = sat(v_j)
@@ -151,6 +175,12 @@ typedef struct pn {
 
 #define PN(nls) ((pn *)(nls)->content)
 
+/* The actuator-row solve stops when v_j is known to this fraction of its
+ * error tolerance 1/ewt_j: far below what the convergence test can see. */
+#ifndef PN_ROW_TOL
+#define PN_ROW_TOL 1e-3
+#endif
+
 static SUNNonlinearSolver_Type pn_gettype(SUNNonlinearSolver nls)
 {
     (void)nls;
@@ -188,7 +218,7 @@ static double row_res(const cl_model *m, size_t j, double a, double gamma, doubl
 
 /* Solves every actuator row exactly for its correction, the rest held; adds
  * the change to delta. Returns 0, or >0 when the right-hand side failed. */
-static int project(pn *p, N_Vector ycor, void *cvode)
+static int project(pn *p, N_Vector ycor, N_Vector ewt, void *cvode)
 {
     sunrealtype tcur, gamma, rl1;
     N_Vector ypred, yn, fn, zn1;
@@ -231,11 +261,13 @@ static int project(pn *p, N_Vector ycor, void *cvode)
             step *= 2;
         }
         if (!ok) continue; /* leave the Newton value */
-        /* Bisection with an Illinois secant step, to full precision. */
+        /* Bisection with an Illinois secant step, until the bracket is a
+         * thousandth of v_j's error tolerance (or at full precision). */
+        const double vtol = fmax(PN_ROW_TOL / N_VGetArrayPointer(ewt)[iv],
+                                 4e-16 * fmax(fabs(vp + lo), fabs(vp + hi)) + 1e-300);
         int side = 0;
         double c = lo;
-        for (int it = 0; it < 200 && hi - lo > 4e-16 * fmax(fabs(vp + lo), fabs(vp + hi)) + 1e-300;
-             it++) {
+        for (int it = 0; it < 200 && hi - lo > vtol; it++) {
             c = (lo * fhi - hi * flo) / (fhi - flo);
             if (!(c > lo && c < hi)) c = 0.5 * (lo + hi);
             double fc = row_res(m, j, a, gamma, vp, c, ach, chp);
@@ -280,17 +312,26 @@ static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector
         rv = p->sys(ycor, p->delta, mem);
         if (rv != SUN_NLS_SUCCESS) break;
         if (call_lsetup) {
+            /* The setup's own time is the Newton matrix and its factors;
+             * the Jacobian inside it is clocked on its own. */
+            double t0 = clock_start(p->u), tj = p->u->t_jac;
             rv = p->lsetup(jbad, &p->jcur, mem);
+            clock_add(p->u, t0 + (p->u->t_jac - tj), &p->u->t_setup);
             if (rv != SUN_NLS_SUCCESS) break;
         }
         p->curiter = 0;
         for (;;) {
             p->niters++;
             N_VScale(-1.0, p->delta, p->delta);
+            double t0 = clock_start(p->u);
             rv = p->lsolve(p->delta, mem);
+            clock_add(p->u, t0, &p->u->t_solve);
             if (rv != SUN_NLS_SUCCESS) break;
             N_VLinearSum(1.0, ycor, 1.0, p->delta, ycor);
-            if (project(p, ycor, mem)) {
+            t0 = clock_start(p->u);
+            int prc = project(p, ycor, w, mem);
+            clock_add(p->u, t0, &p->u->t_proj);
+            if (prc) {
                 rv = SUN_NLS_CONV_RECVR;
                 break;
             }
@@ -672,7 +713,9 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     const scn_solver *o = &s->solver;
     const size_t ny = cl_size(m);
     sunrealtype t = s->t0;
+    const double t_begin = cfii_now();
     memset(stats, 0, sizeof *stats);
+    u.timing = o->timing;
 
     if (SUNContext_Create(CFII_COMM_NULL, &ctx)) goto out;
     if (!(y = N_VNew_Serial((sunindextype)ny, ctx))) goto out;
@@ -803,6 +846,12 @@ stats:
         CVodeGetLastStep(cv, &h), stats->last_step = h;
         stats->rhs_evals_jac = u.rhs_jac;
         stats->projections = u.projections;
+        stats->time_rhs = u.t_rhs;
+        stats->time_jac = u.t_jac;
+        stats->time_setup = u.t_setup;
+        stats->time_solve = u.t_solve;
+        stats->time_projection = u.t_proj;
+        stats->time_total = cfii_now() - t_begin;
         stats->t_reached = t;
     }
 out:

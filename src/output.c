@@ -375,8 +375,17 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
     json_num(f, st->last_step);
     fprintf(f,
             ", \"linear_solver\": \"%s\", \"jacobian_nonzeros\": %ld, "
-            "\"jacobian_groups\": %ld}\n}\n",
-            integ_linsol_name(st->linear_solver), st->jac_nnz, st->jac_groups);
+            "\"jacobian_groups\": %ld, \"restarts\": %ld",
+            integ_linsol_name(st->linear_solver), st->jac_nnz, st->jac_groups, st->restarts);
+    json_kv(f, ", ", "time_total", st->time_total);
+    if (s->solver.timing) {
+        json_kv(f, ", ", "time_rhs", st->time_rhs);
+        json_kv(f, ", ", "time_jacobian", st->time_jac);
+        json_kv(f, ", ", "time_setup", st->time_setup);
+        json_kv(f, ", ", "time_solve", st->time_solve);
+        json_kv(f, ", ", "time_projection", st->time_projection);
+    }
+    fprintf(f, "}\n}\n");
     int bad = ferror(f);
     bad |= fclose(f) != 0;
     if (bad || rename(tmp, path)) {

@@ -1190,17 +1190,29 @@ static cfii_status read_time(rd *r, yaml_node_t *n)
 
 static cfii_status read_solver(rd *r, yaml_node_t *n)
 {
-    static const char *const keys[] = {
-        "rtol",     "atol",          "atol_v",           "max_steps",        "initial_step",
-        "max_step", "max_order",     "nonlin_conv_coef", "max_nonlin_iters", "jacobian",
-        "newton",   "linear_solver", "lsetup_dgamma",    "lsetup_frequency", "saturation_restart",
-        NULL};
+    static const char *const keys[] = {"rtol",
+                                       "atol",
+                                       "atol_v",
+                                       "max_steps",
+                                       "initial_step",
+                                       "max_step",
+                                       "max_order",
+                                       "nonlin_conv_coef",
+                                       "max_nonlin_iters",
+                                       "jacobian",
+                                       "newton",
+                                       "linear_solver",
+                                       "lsetup_dgamma",
+                                       "lsetup_frequency",
+                                       "saturation_restart",
+                                       "timing",
+                                       NULL};
     static const char *const jacs[] = {"hybrid", "dq", NULL};
     static const char *const newtons[] = {"projected", "stock", NULL};
     static const char *const linsols[] = {"auto", "dense", "klu", "lapack", NULL};
     static const char *const tf[] = {"false", "true", NULL};
     scn_solver *o = &r->s->solver;
-    yaml_node_t *vals[15];
+    yaml_node_t *vals[16];
     cfii_status rc = get_map(r, n, "solver", keys, vals);
     if (rc) return rc;
     double *dbl[] = {&o->rtol, &o->atol, &o->atol_v};
@@ -1262,6 +1274,7 @@ static cfii_status read_solver(rd *r, yaml_node_t *n)
     if (vals[14] &&
         (rc = get_choice(r, vals[14], "solver.saturation_restart", tf, &o->saturation_restart)))
         return rc;
+    if (vals[15] && (rc = get_choice(r, vals[15], "solver.timing", tf, &o->timing))) return rc;
     return CFII_OK;
 }
 

@@ -14,6 +14,11 @@ typedef struct integ_stats {
     long rhs_evals_jac; /* right-hand sides spent on the Jacobian */
     long projections;   /* actuator-row scalar solves (projected Newton) */
     long restarts;      /* BDF restarts at saturation events */
+    /* Seconds (with solver.timing; else only the total): right-hand sides
+     * that CVODE asks for, Jacobians, Newton-matrix setups (forming and
+     * factoring I - gamma J), linear solves, the actuator-row solves (with
+     * their right-hand side), and all of integ_run (output included). */
+    double time_rhs, time_jac, time_setup, time_solve, time_projection, time_total;
     double t_reached, last_step;
     int order;
     scn_linsol linear_solver; /* the one used (never auto) */

@@ -116,6 +116,7 @@ typedef struct scn_solver {
     double lsetup_dgamma;   /* refactor when gamma changes by more than this (CVODE's dgmax) */
     long lsetup_frequency;  /* and at least every this many steps (CVODE's msbp) */
     int saturation_restart; /* restart BDF where an input enters or leaves saturation */
+    int timing;             /* clock the parts of the integration (summary) */
 } scn_solver;
 
 typedef struct scn_expect {
