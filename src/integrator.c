@@ -175,12 +175,6 @@ typedef struct pn {
 
 #define PN(nls) ((pn *)(nls)->content)
 
-/* The actuator-row solve stops when v_j is known to this fraction of its
- * error tolerance 1/ewt_j: far below what the convergence test can see. */
-#ifndef PN_ROW_TOL
-#define PN_ROW_TOL 1e-3
-#endif
-
 static SUNNonlinearSolver_Type pn_gettype(SUNNonlinearSolver nls)
 {
     (void)nls;
@@ -218,7 +212,7 @@ static double row_res(const cl_model *m, size_t j, double a, double gamma, doubl
 
 /* Solves every actuator row exactly for its correction, the rest held; adds
  * the change to delta. Returns 0, or >0 when the right-hand side failed. */
-static int project(pn *p, N_Vector ycor, N_Vector ewt, void *cvode)
+static int project(pn *p, N_Vector ycor, void *cvode)
 {
     sunrealtype tcur, gamma, rl1;
     N_Vector ypred, yn, fn, zn1;
@@ -261,13 +255,14 @@ static int project(pn *p, N_Vector ycor, N_Vector ewt, void *cvode)
             step *= 2;
         }
         if (!ok) continue; /* leave the Newton value */
-        /* Bisection with an Illinois secant step, until the bracket is a
-         * thousandth of v_j's error tolerance (or at full precision). */
-        const double vtol = fmax(PN_ROW_TOL / N_VGetArrayPointer(ewt)[iv],
-                                 4e-16 * fmax(fabs(vp + lo), fabs(vp + hi)) + 1e-300);
+        /* Bisection with an Illinois secant step, to full precision: the
+         * row's residual, not just v_j, must vanish, or the next linear solve
+         * (with a Jacobian whose slope in this row is stale) spreads it over
+         * the other components. */
         int side = 0;
         double c = lo;
-        for (int it = 0; it < 200 && hi - lo > vtol; it++) {
+        for (int it = 0; it < 200 && hi - lo > 4e-16 * fmax(fabs(vp + lo), fabs(vp + hi)) + 1e-300;
+             it++) {
             c = (lo * fhi - hi * flo) / (fhi - flo);
             if (!(c > lo && c < hi)) c = 0.5 * (lo + hi);
             double fc = row_res(m, j, a, gamma, vp, c, ach, chp);
@@ -329,7 +324,7 @@ static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector
             if (rv != SUN_NLS_SUCCESS) break;
             N_VLinearSum(1.0, ycor, 1.0, p->delta, ycor);
             t0 = clock_start(p->u);
-            int prc = project(p, ycor, w, mem);
+            int prc = project(p, ycor, mem);
             clock_add(p->u, t0, &p->u->t_proj);
             if (prc) {
                 rv = SUN_NLS_CONV_RECVR;
