@@ -370,15 +370,11 @@ size_t cl_v_index(const cl_model *m, size_t j)
     return m->subs[j].off + (size_t)m->subs[j].ctl.L.v;
 }
 
-double cl_vrate(const cl_model *m, size_t j, double v, double chihat)
+double cl_vrate_row(const cl_model *m, size_t j, double v, double gamma, double ach, double chp,
+                    double *chihat)
 {
     const cl_subsys *b = &m->subs[j];
-    return ctl_vrate(&b->ctl, &b->work, v, chihat);
-}
-
-void cl_chirate(const cl_model *m, size_t j, double v, double *a, double *b)
-{
-    ctl_chirate(&m->subs[j].ctl, &m->subs[j].work, v, a, b);
+    return ctl_vrate_row(&b->ctl, &b->work, v, gamma, ach, chp, chihat);
 }
 
 size_t cl_chihat_index(const cl_model *m, size_t j)

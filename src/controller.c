@@ -282,18 +282,17 @@ void ctl_dw(const ctl_sub *s, const ctl_work *w, double chihat, double *dz, doub
     *dchihat = da * wbar;
 }
 
-void ctl_chirate(const ctl_sub *s, const ctl_work *w, double v, double *a, double *b)
+double ctl_vrate_row(const ctl_sub *s, const ctl_work *w, double v, double gamma, double ach,
+                     double chp, double *chihat)
 {
     double chi, g = ctl_g(s->uM, v, &chi);
     double z = g + w->z_rest;
     double wbar = s->k_last * z - chi * s->h * v + w->wbar_rest;
-    if (s->last_step == CTL_NUSSBAUM) {
-        *a = s->gamma_N * wbar * z;
-        *b = 0;
-    } else {
-        *a = s->psi * wbar * z;
-        *b = -s->psi * s->Psi;
-    }
+    /* chihat' = a + b chihat: (39), or X' of the Nussbaum law. */
+    const double a = (s->last_step == CTL_NUSSBAUM ? s->gamma_N : s->psi) * wbar * z;
+    const double b = s->last_step == CTL_NUSSBAUM ? 0 : -s->psi * s->Psi;
+    *chihat = chp + (gamma * (a + b * chp) - ach) / (1 - gamma * b);
+    return -s->h * v + last_w(s, z, wbar, *chihat);
 }
 
 double ctl_vrate(const ctl_sub *s, const ctl_work *w, double v, double chihat)

@@ -10,7 +10,7 @@
  *    step: after each Newton update every actuator row of the BDF system is
  *    solved exactly for v_j by a bracketed scalar root find, holding the other
  *    components. Along v_j only g, chi, z_{n+1} and wbar change, so the scalar
- *    residual is cheap (cl_vrate). The converged point is still the BDF
+ *    residual is cheap (cl_vrate_row). The converged point is still the BDF
  *    solution; only the path of the iteration changes, and a Newton iterate
  *    can no longer overshoot across the thin sliding layer of (39).
  * `solver.newton: stock` gives CVODE's own Newton solver instead.
@@ -189,25 +189,14 @@ static int pn_initialize(SUNNonlinearSolver nls)
     return SUN_NLS_SUCCESS;
 }
 
-/* The chihat row of the BDF system, rl1*zn1_ch + c_ch - gamma chihat' = 0,
- * solved for chihat given v: chihat' = a(v) + b chihat is affine in chihat. */
-static double row_chihat(const cl_model *m, size_t j, double v, double ach, double gamma,
-                         double chp)
-{
-    double a, b;
-    cl_chirate(m, j, v, &a, &b);
-    double c = (gamma * (a + b * chp) - ach) / (1 - gamma * b);
-    return chp + c;
-}
-
 /* Residual of actuator row j of the BDF system as a function of its
  * correction c, with chihat_j following v_j through its own row:
  * rl1*zn1_v + c - gamma * v'(ypred_v + c, chihat(ypred_v + c)). */
 static double row_res(const cl_model *m, size_t j, double a, double gamma, double vp, double c,
                       double ach, double chp)
 {
-    const double v = vp + c;
-    return a + c - gamma * cl_vrate(m, j, v, row_chihat(m, j, v, ach, gamma, chp));
+    double chihat;
+    return a + c - gamma * cl_vrate_row(m, j, vp + c, gamma, ach, chp, &chihat);
 }
 
 /* Solves every actuator row exactly for its correction, the rest held; adds
@@ -286,7 +275,9 @@ static int project(pn *p, N_Vector ycor, void *cvode)
         dl[iv] += c - c0;
         yc[iv] = c;
         /* chihat_j from its own row at the new v_j. */
-        const double cch = row_chihat(m, j, vp + c, ach, gamma, chp) - chp;
+        double chihat;
+        cl_vrate_row(m, j, vp + c, gamma, ach, chp, &chihat);
+        const double cch = chihat - chp;
         dl[ich] += cch - yc[ich];
         yc[ich] = cch;
         p->u->projections++;

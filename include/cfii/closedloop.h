@@ -56,11 +56,10 @@ void cl_state_name(const cl_model *m, size_t i, char *buf, size_t size);
 size_t cl_nsub(const cl_model *m);
 size_t cl_v_index(const cl_model *m, size_t j);
 
-/* For the projected Newton iteration, at the last evaluation with everything
- * but v_j and chihat_j held: v_j' as a function of both, and chihat_j' =
- * a(v_j) + b chihat_j. */
-double cl_vrate(const cl_model *m, size_t j, double v, double chihat);
-void cl_chirate(const cl_model *m, size_t j, double v, double *a, double *b);
+/* For the projected Newton iteration: v_j' at v_j with chihat_j from its own
+ * row of the BDF system, the rest held at the last evaluation (ctl_vrate_row). */
+double cl_vrate_row(const cl_model *m, size_t j, double v, double gamma, double ach, double chp,
+                    double *chihat);
 size_t cl_chihat_index(const cl_model *m, size_t j);
 
 /* Signals, in CSV order: t, plant states, disturbances, then per subsystem

@@ -103,9 +103,13 @@ double ctl_g(double uM, double v, double *chi);
 void ctl_dw(const ctl_sub *s, const ctl_work *w, double chihat, double *dz, double *dwbar,
             double *dchihat);
 
-/* chihat' = a(v) + b chihat, everything but v and chihat held at the last
- * evaluation ((39), or X' of the Nussbaum law). */
-void ctl_chirate(const ctl_sub *s, const ctl_work *w, double v, double *a, double *b);
+/* For the projected Newton iteration, everything but v and chihat held at
+ * the last evaluation: v' at v, with chihat from its own row of the BDF
+ * system, ach + (chihat - chp) - gamma chihat' = 0, which is affine in chihat
+ * ((39), or X' of the Nussbaum law); ach = rl1 zn1 and chp = the predicted
+ * chihat. The chihat found goes to *chihat. */
+double ctl_vrate_row(const ctl_sub *s, const ctl_work *w, double v, double gamma, double ach,
+                     double chp, double *chihat);
 
 /* v' as a function of v and chihat, everything else held at the last evaluation. */
 double ctl_vrate(const ctl_sub *s, const ctl_work *w, double v, double chihat);
