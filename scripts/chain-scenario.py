@@ -3,12 +3,16 @@
 order N (strict-feedback integrator chains), subsystem j driven by the first
 state of subsystem j-1 through one unknown-parameter regressor in its first
 channel, and one harmonic exosystem disturbance, observed by the controller,
-in its last channel. With M = 20 and N = 4 the closed loop has 720 states.
+in its last channel. With M = 20 and N = 4 the closed loop has 520 states.
 
     scripts/chain-scenario.py [-m M] [-n N] [-o FILE]
 
-The gains are the ones this script was tried with (docs/solver.md, "Scale"):
-every subsystem tracks 0.5 sin(t) to within 0.01 after 10 s for M = 1 to 20.
+The gains were tried on M = 1 (docs/solver.md, "Scale"): every subsystem then
+tracks 0.5 sin(t) to within 0.05 after 10 s (0.022 measured, for M = 1 to 20,
+scripts/bench-chain.sh). The input limits are high: with a limit of 5000 an
+order-4 subsystem under this law winds up in the start-up transient and
+diverges for some initial errors (measured), which is not what this scenario
+is for.
 """
 import argparse
 import math
