@@ -6,9 +6,12 @@
  * controller module (controller.md section 2). The right-hand side follows
  * controller.md section 1 for the plant (u = sat(v), (3); d = C eta, (2)) and
  * section 3 through ctl_rhs for each subsystem; section 5 gives the initial
- * state. The Jacobian uses difference quotients for the smooth part and the
- * exact derivative of the last-step law (39) (or the Nussbaum law, section 4)
- * by the chain rule through z_{n+1}, wbar and chihat, which are smooth.
+ * state. The Jacobian uses difference quotients for the smooth part, on a
+ * structural sparsity pattern derived from the loop's structure and the
+ * variables each expression uses, one right-hand side per group of columns
+ * that share no row (sparsity.c), and the exact derivative of the last-step
+ * law (39) (or the Nussbaum law, section 4) by the chain rule through
+ * z_{n+1}, wbar and chihat, which are smooth.
  * Named signals are evaluated after the plant's inputs and disturbances, in
  * dependency order. With an input-inertia matrix M the last channels of all
  * subsystems are coupled as in controller.md section 6.
@@ -744,7 +747,7 @@ static int ds_take(depset *d, deplist *l)
 {
     l->n = d->n;
     if (!(l->idx = malloc((d->n + 1) * sizeof *l->idx))) return -1;
-    memcpy(l->idx, d->idx, d->n * sizeof *l->idx);
+    if (d->n) memcpy(l->idx, d->idx, d->n * sizeof *l->idx);
     return ds_reset(d);
 }
 
@@ -762,7 +765,7 @@ static int rows_push(rows *r, const depset *d, size_t times)
         r->ind = p, r->cap = cap;
     }
     for (size_t t = 0; t < times; t++) {
-        memcpy(r->ind + r->nnz, d->idx, d->n * sizeof *r->ind);
+        if (d->n) memcpy(r->ind + r->nnz, d->idx, d->n * sizeof *r->ind);
         r->nnz += d->n;
         r->ptr[++r->n] = r->nnz;
     }

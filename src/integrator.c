@@ -1,19 +1,25 @@
 /*
- * integrator.c: CVODE (BDF, Newton, dense LU) on the closed loop.
+ * integrator.c: CVODE (BDF, Newton, dense LU or KLU) on the closed loop.
  *
  * Two things make the stiff last step (controller.md section 3, step 6, law
  * (39)) integrable with default settings (docs/solver.md explains them):
- *  - the Jacobian comes from cl_jac: difference quotients where the loop is
- *    smooth and the exact derivative of w in the actuator rows;
+ *  - the Jacobian comes from cl_jac: difference quotients on the structural
+ *    pattern, a group of columns at a time, and the exact derivative of w in
+ *    the actuator rows; it goes to SUNDIALS' dense LU, to LAPACK, or to KLU
+ *    on CVODE's compressed-column matrix (a thin adapter that factors with
+ *    pivoting at every setup), picked by size and density;
  *  - the nonlinear solver is CVODE's own Newton iteration (the control flow of
  *    SUNDIALS' sunnonlinsol_newton, CVODE's convergence test) with one extra
  *    step: after each Newton update every actuator row of the BDF system is
  *    solved exactly for v_j by a bracketed scalar root find, holding the other
- *    components. Along v_j only g, chi, z_{n+1} and wbar change, so the scalar
+ *    components but chihat_j, whose row is affine in it and is solved with
+ *    v_j. Along v_j only g, chi, z_{n+1} and wbar change, so the scalar
  *    residual is cheap (cl_vrate_row). The converged point is still the BDF
  *    solution; only the path of the iteration changes, and a Newton iterate
  *    can no longer overshoot across the thin sliding layer of (39).
- * `solver.newton: stock` gives CVODE's own Newton solver instead.
+ * `solver.newton: stock` gives CVODE's own Newton solver instead. Where an
+ * input enters or leaves saturation (|v_j| = uM_j, the kink of (3)), CVODE's
+ * root finding stops the step and the BDF history restarts there.
  */
 #include "cfii/integrator.h"
 

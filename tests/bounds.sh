@@ -3,12 +3,9 @@
 # break the bound, including one written by another tool.
 #   tests/bounds.sh CFII SOURCE_DIR
 set -u
-cfii=$1
-src=$2
-cb="$src/scripts/check_bounds.py"
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
 . "$(dirname "$0")/lib.sh"
+start_test "$@"
+cb="$src/scripts/check_bounds.py"
 "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/e1.csv" || bad "run example1"
 expect 0 "the paper's bound holds" python3 "$cb" "$dir/e1.csv" --signal s1.e --after 10 --max-abs 0.02
 grep -q "holds: the largest is 0.0114" "$dir/out" && ok || bad "holds message: $(cat "$dir/out")"

@@ -5,11 +5,8 @@
 # with a run on dense LU and with a tight run (rtol 1e-10).
 #   tests/chain.sh CFII SOURCE_DIR
 set -u
-cfii=$1
-src=$2
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-. "$src/tests/lib.sh"
+. "$(dirname "$0")/lib.sh"
+start_test "$@"
 python3 "$src/scripts/chain-scenario.py" -m 5 -o "$dir/chain.yaml" && ok || bad "chain-scenario.py failed"
 expect 0 "chain, defaults" "$cfii" run "$dir/chain.yaml" -q -o "$dir/auto.csv" --summary "$dir/auto.json"
 expect 0 "chain, dense LU" "$cfii" run "$dir/chain.yaml" -q -o "$dir/dense.csv" --set solver.linear_solver=dense

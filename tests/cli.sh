@@ -3,11 +3,8 @@
 # header, row count, exit codes 0 and 1), usage errors (2), invalid scenarios
 # (3), and no output file left behind when a run does not complete.
 set -u
-cfii=$1
-src=$2
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
 . "$(dirname "$0")/lib.sh"
+start_test "$@"
 
 expect 0 "run example1" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/e1.csv" --summary "$dir/e1.json" -q
 want_header="t,x11,x12,x21,x22,d1,d2,s1.yr,s1.y,s1.e,s1.v,s1.u,s1.w,s1.chihat,s1.est1_1,s1.dhat2,s2.yr,s2.y,s2.e,s2.v,s2.u,s2.w,s2.chihat,s2.est2_1,s2.dhat1"

@@ -4,11 +4,8 @@
 # of nested brackets is refused before libyaml sees it. Sizes are checked, not times.
 #   tests/huge.sh CFII SOURCE_DIR
 set -u
-cfii=$1
-src=$2
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-. "$src/tests/lib.sh"
+. "$(dirname "$0")/lib.sh"
+start_test "$@"
 python3 - "$src/scenarios/example1.yaml" "$dir" <<'PY'
 import sys
 base, d = open(sys.argv[1]).read(), sys.argv[2]

@@ -1,6 +1,15 @@
-# Helpers of the shell tests (sourced): counters, an exit-status check, the
-# closing line, and summaries without their wall-time column. The caller sets
-# $dir to a temporary folder first.
+# Helpers of the shell tests (sourced): the common start, counters, an
+# exit-status check, the closing line, and summaries without their wall-time
+# column.
+
+# start_test CFII SOURCE_DIR: the arguments every shell test takes. Sets
+# $cfii and $src, and $dir to a temporary folder removed on exit.
+start_test() {
+    cfii=$1
+    src=$2
+    dir=$(mktemp -d)
+    trap 'rm -rf "$dir"' EXIT
+}
 pass=0
 fail=0
 ok() { pass=$((pass + 1)); }

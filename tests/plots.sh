@@ -3,12 +3,9 @@
 # written, non-empty, 1200 x 900 pixels, each with its PDF.
 #   tests/plots.sh CFII SOURCE_DIR
 set -u
-cfii=$1
-src=$2
-py="$src/.venv/bin/python"
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
 . "$(dirname "$0")/lib.sh"
+start_test "$@"
+py="$src/.venv/bin/python"
 if [ ! -x "$py" ]; then
     bad "no $py: run scripts/setup-debian.sh"
     finish

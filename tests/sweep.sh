@@ -6,11 +6,8 @@
 # shard; a failing run does not stop the others.
 #   tests/sweep.sh CFII SOURCE_DIR
 set -u
-cfii=$1
-src=$2
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
 . "$(dirname "$0")/lib.sh"
+start_test "$@"
 scn="$src/scenarios/example1.yaml"
 axes=(--set time.end=10 --grid controller.defaults.k=4,5,6,7 --grid controller.defaults.eps=1.5,1.8,2.1,2.4)
 # The summaries without the wall-time column, which differs between runs.

@@ -4,11 +4,8 @@
 # status, with no memory error and nothing definitely lost.
 #   tests/valgrind.sh CFII SOURCE_DIR
 set -u
-cfii=$1
-src=$2
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-. "$src/tests/lib.sh"
+. "$(dirname "$0")/lib.sh"
+start_test "$@"
 if ! command -v valgrind >/dev/null; then
     bad "valgrind is not installed (scripts/setup-debian.sh installs it)"
     finish

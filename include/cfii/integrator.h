@@ -1,6 +1,7 @@
 /*
  * integrator.h: time integration of a closed loop with CVODE (BDF, Newton,
- * dense direct linear solver). The only module that sees SUNDIALS.
+ * dense or sparse direct linear solver). The only module that sees SUNDIALS
+ * and KLU.
  */
 #ifndef CFII_INTEGRATOR_H
 #define CFII_INTEGRATOR_H
