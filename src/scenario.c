@@ -1119,7 +1119,7 @@ static cfii_status read_controller(rd *r, yaml_node_t *n)
     yaml_node_t *vals[7];
     cfii_status rc = get_map(r, n, "controller", keys, vals);
     if (rc) return rc;
-    int v;
+    int v = 0;
     if (vals[0]) {
         if ((rc = get_choice(r, vals[0], "controller.adaptation", adapt, &v))) return rc;
         s->adaptation = (scn_adaptation)v;
@@ -1247,7 +1247,7 @@ static cfii_status read_solver(rd *r, yaml_node_t *n)
         if (l > 100) return err(r, vals[8], "solver.max_nonlin_iters must be 1 to 100");
         o->max_nonlin_iters = (int)l;
     }
-    int v;
+    int v = 0;
     if (vals[9]) {
         if ((rc = get_choice(r, vals[9], "solver.jacobian", jacs, &v))) return rc;
         o->jacobian = (scn_jacobian)v;
@@ -1395,7 +1395,7 @@ static cfii_status read_sweep(rd *r, yaml_node_t *n)
         if ((rc = get_num(r, rv[1], "high", &a->hi))) return rc;
         if (!(a->hi > a->lo)) return err(r, rv[1], "%s: high must be above low", what);
         if (rv[2]) {
-            int lg;
+            int lg = 0;
             static const char *const tf[] = {"false", "true", NULL};
             if ((rc = get_choice(r, rv[2], "log", tf, &lg))) return rc;
             a->log = lg;
