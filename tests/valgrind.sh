@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# valgrind memcheck on an end-to-end run of Example 1 and on every file of the
-# bad-input catalogue (tests/data/bad): each must end with its expected exit
-# status, with no memory error and nothing definitely lost.
+# valgrind memcheck on an end-to-end run of Example 1 (with dense LU, and for
+# 2 s with KLU and the timing split), on the chain scenario with 4 subsystems
+# (KLU picked by auto) and on every file of the bad-input catalogue
+# (tests/data/bad): each must end with its expected exit status, with no
+# memory error and nothing definitely lost.
 #   tests/valgrind.sh CFII SOURCE_DIR
 set -u
 . "$(dirname "$0")/lib.sh"
@@ -21,6 +23,11 @@ check() {
     rm -f "$dir/out.csv" "$dir/out.csv.partial"
 }
 check "$src/scenarios/example1.yaml" 0 --summary "$dir/s.json"
+check "$src/scenarios/example1.yaml" 0 --set time.end=2 --set solver.linear_solver=klu \
+    --set solver.timing=true --summary "$dir/s.json"
+python3 "$src/scripts/chain-scenario.py" -m 4 -o "$dir/chain.yaml" && ok || bad "chain-scenario.py failed"
+check "$dir/chain.yaml" 0 --set time.end=2 --summary "$dir/s.json"
+grep -q '"linear_solver": "klu"' "$dir/s.json" && ok || bad "the chain did not use KLU"
 for f in "$src"/tests/data/bad/*.yaml; do
     check "$f" "$(sed -n 's/^# expect-status: //p' "$f")"
 done
