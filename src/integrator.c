@@ -442,10 +442,30 @@ static SUNNonlinearSolver pn_new(N_Vector y, ud *u, SUNContext ctx)
     return nls;
 }
 
+/* ------------------------------- cfii's own direct linear solvers: common */
+
+static SUNLinearSolver_Type direct_gettype(SUNLinearSolver ls)
+{
+    (void)ls;
+    return SUNLINEARSOLVER_DIRECT;
+}
+
+static SUNLinearSolver_ID direct_getid(SUNLinearSolver ls)
+{
+    (void)ls;
+    return SUNLINEARSOLVER_CUSTOM;
+}
+
+static int direct_initialize(SUNLinearSolver ls)
+{
+    (void)ls;
+    return SUNLS_SUCCESS;
+}
+
 /* ---------------------------------------- LAPACK as CVODE's linear solver */
 
-/* A SUNLinearSolver over LAPACK's dgetrf/dgetrs (the system's own, OpenBLAS
- * on Debian when installed), on CVODE's dense matrix, in place. */
+/* A SUNLinearSolver over LAPACK's dgetrf/dgetrs (the one cfii is linked
+ * with), on CVODE's dense matrix, in place. */
 typedef struct lapls {
     int n;
     int *piv;
@@ -453,24 +473,6 @@ typedef struct lapls {
 } lapls;
 
 #define LAP(ls) ((lapls *)(ls)->content)
-
-static SUNLinearSolver_Type lap_gettype(SUNLinearSolver ls)
-{
-    (void)ls;
-    return SUNLINEARSOLVER_DIRECT;
-}
-
-static SUNLinearSolver_ID lap_getid(SUNLinearSolver ls)
-{
-    (void)ls;
-    return SUNLINEARSOLVER_CUSTOM;
-}
-
-static int lap_initialize_any(SUNLinearSolver ls)
-{
-    (void)ls;
-    return SUNLS_SUCCESS;
-}
 
 static int lap_setup(SUNLinearSolver ls, SUNMatrix A)
 {
@@ -518,9 +520,9 @@ static SUNLinearSolver lap_new(int n, SUNContext ctx)
         return NULL;
     }
     l->n = n;
-    ls->ops->gettype = lap_gettype;
-    ls->ops->getid = lap_getid;
-    ls->ops->initialize = lap_initialize_any;
+    ls->ops->gettype = direct_gettype;
+    ls->ops->getid = direct_getid;
+    ls->ops->initialize = direct_initialize;
     ls->ops->setup = lap_setup;
     ls->ops->solve = lap_solve;
     ls->ops->lastflag = lap_lastflag;
@@ -609,9 +611,9 @@ static SUNLinearSolver klu_new(SUNContext ctx)
         return NULL;
     }
     klu_l_defaults(&k->common);
-    ls->ops->gettype = lap_gettype;
-    ls->ops->getid = lap_getid;
-    ls->ops->initialize = lap_initialize_any;
+    ls->ops->gettype = direct_gettype;
+    ls->ops->getid = direct_getid;
+    ls->ops->initialize = direct_initialize;
     ls->ops->setup = klu_setup;
     ls->ops->solve = klu_solve_fn;
     ls->ops->lastflag = klu_lastflag;
