@@ -18,7 +18,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from cfiimetrics import run_cfii  # noqa: E402
+from cfiimetrics import run_cfii, write_doc  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CFII = os.path.join(ROOT, "build", "cfii")
@@ -83,8 +83,7 @@ def main():
             "x11(0) = 0.992, 0.994, ..., 1.006, each against its own tight run: how the "
             "deviation spreads, with and without the restarts at saturation events.\n\n"
             + "\n".join(spread) + "\n")
-    with open(out, "w") as f:
-        f.write(text)
+    write_doc(out, text, echo=False)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,5 @@
-"""Signal helpers shared by scripts/results.py and the plot scripts (pure
-Python, no packages needed)."""
+"""Helpers shared by scripts/results.py, the studies and the plot scripts
+(pure Python, no packages needed)."""
 
 
 def lowpass(t, x, tau):
@@ -37,3 +37,14 @@ def run_cfii(cfii, scenario, sets, workdir, name):
     with open(path) as f:
         rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
     return data, rows
+
+
+def write_doc(path, text, echo=True):
+    """Writes a generated page (text, or a list of lines) to path, and
+    prints it unless echo is false."""
+    if not isinstance(text, str):
+        text = "\n".join(text)
+    with open(path, "w") as f:
+        f.write(text)
+    if echo:
+        print(text)

@@ -11,7 +11,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from cfiimetrics import run_cfii  # noqa: E402
+from cfiimetrics import run_cfii, write_doc  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CFII = os.path.join(ROOT, "build", "cfii")
@@ -67,10 +67,7 @@ def main():
         "survive: x11' = x12 + x11^2 escapes in finite time once u1 sits at its limit "
         "(t = 1.64 s, the same at rtol 1e-9), which the solver reports as too much work.",
     ]
-    text = "\n".join(lines) + "\n"
-    with open(out, "w") as f:
-        f.write(text)
-    print(text)
+    write_doc(out, lines + [""])
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from cfiimetrics import lowpass, run_cfii  # noqa: E402
+from cfiimetrics import lowpass, run_cfii, write_doc  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CFII = os.path.join(ROOT, "build", "cfii")
@@ -335,10 +335,7 @@ def main():
         "![USV path](figures/usv_path.png) USV path against the reference |",
         "",
     ]
-    text = "\n".join(lines)
-    with open(out, "w") as fh:
-        fh.write(text)
-    print(text)
+    write_doc(out, lines)
 
 
 if __name__ == "__main__":

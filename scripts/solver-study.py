@@ -13,7 +13,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from cfiimetrics import run_cfii  # noqa: E402
+from cfiimetrics import run_cfii, write_doc  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CFII = os.path.join(ROOT, "build", "cfii")
@@ -48,9 +48,7 @@ def main():
             "settings at cfii's defaults. The deviation is the largest difference of "
             "s1.e and s2.e from a run at rtol 1e-11 over all output samples.\n\n"
             + "\n".join(rows) + "\n")
-    with open(out, "w") as f:
-        f.write(text)
-    print(text)
+    write_doc(out, text)
 
 
 if __name__ == "__main__":
