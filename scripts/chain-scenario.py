@@ -98,8 +98,11 @@ def main():
     if a.o == "-":
         sys.stdout.write(text)
     else:
-        with open(a.o, "w") as f:
-            f.write(text)
+        try:
+            with open(a.o, "w") as f:
+                f.write(text)
+        except OSError as e:
+            sys.exit(f"cfii: cannot write {a.o}: {e.strerror}")
 
 
 if __name__ == "__main__":
