@@ -64,6 +64,7 @@ struct cl_model {
     double *xv, *uv, *dv, *dsv, *sv; /* bound values; sv: the signals */
     expr **sig_order;                /* the signals' expressions in dependency order */
     double **sig_ptr;                /* and where each value goes */
+    unsigned char *sig_rhs;          /* 1: the right-hand side uses it; 0: output only */
     double *cp;                      /* 6 x nsub scratch of the inertia coupling */
     expr **rate;
     cl_dist *dists;
@@ -108,7 +109,7 @@ static void eval_env(cl_model *m, double t, const double *y)
         }
     }
     for (size_t i = 0; i < s->nsignal; i++)
-        *m->sig_ptr[i] = expr_eval(m->sig_order[i]);
+        if (m->sig_rhs[i]) *m->sig_ptr[i] = expr_eval(m->sig_order[i]);
 }
 
 /* Evaluates a subsystem's reference, measurements, regressors and known terms. */
@@ -405,6 +406,9 @@ long cl_column_index(const cl_model *m, const char *name)
 int cl_signals(cl_model *m, double t, const double *y, double *row)
 {
     if (cl_rhs(m, t, y, m->scratch)) return 1;
+    /* The signals only the output uses, in dependency order after the rest. */
+    for (size_t i = 0; i < m->s->nsignal; i++)
+        if (!m->sig_rhs[i]) *m->sig_ptr[i] = expr_eval(m->sig_order[i]);
     for (size_t c = 0; c < m->ncol; c++)
         row[c] = m->cols[c].ptr ? *m->cols[c].ptr : y[m->cols[c].yidx];
     return 0;
@@ -665,6 +669,60 @@ static cfii_status build_columns(cl_model *m)
                 (rc = add_col(m, &cap, &b->work.dhat[i], 0, "%s.dhat%d", nm, i + 1)))
                 return rc;
     }
+    return CFII_OK;
+}
+
+/* --------------------------------------- signals the right-hand side uses */
+
+/* Marks the signals an expression uses (need is indexed like sv). */
+static void mark_signals(const cl_model *m, const expr *e, unsigned char *need)
+{
+    for (int k = 0; e && k < expr_nvars(e); k++) {
+        unsigned cls = 0;
+        const double *ptr = expr_symtab_lookup(m->st, expr_var_name(e, k), &cls);
+        if (cls & (EXPR_SIGNAL | EXPR_TSIGNAL)) need[ptr - m->sv] = 1;
+    }
+}
+
+/* Which signals the right-hand side needs: those its plant, exosystem and
+ * controller-input expressions use, and what those use in turn. The others
+ * are evaluated for the output rows only (cl_signals). */
+static cfii_status mark_rhs_signals(cl_model *m)
+{
+    const scn_scenario *s = m->s;
+    unsigned char *need = calloc(s->nsignal + 1, 1);
+    if (!need || !(m->sig_rhs = calloc(s->nsignal + 1, 1))) {
+        free(need);
+        return CFII_ENOMEM;
+    }
+    for (size_t i = 0; i < m->nx; i++)
+        mark_signals(m, m->rate[i], need);
+    for (size_t i = 0; i < s->ndist; i++) {
+        const cl_dist *d = &m->dists[i];
+        mark_signals(m, d->output, need);
+        for (int a = 0; a < d->sc->r; a++) {
+            if (d->varpi) mark_signals(m, d->varpi[a], need);
+            if (d->rates) mark_signals(m, d->rates[a], need);
+        }
+    }
+    for (size_t j = 0; j < s->nsub; j++) {
+        const cl_subsys *b = &m->subs[j];
+        mark_signals(m, b->yr, need);
+        mark_signals(m, b->yrd, need);
+        for (int i = 0; i < b->ctl.n; i++) {
+            mark_signals(m, b->meas[i], need);
+            mark_signals(m, b->f[i], need);
+        }
+        for (int k = 0; k < b->ctl.nq; k++)
+            mark_signals(m, b->phi[k], need);
+    }
+    /* Backwards through the dependency order: what a signal uses comes before it. */
+    for (size_t i = s->nsignal; i-- > 0;) {
+        size_t u = (size_t)(m->sig_ptr[i] - m->sv);
+        m->sig_rhs[i] = need[u];
+        if (need[u]) mark_signals(m, m->sig_order[i], need);
+    }
+    free(need);
     return CFII_OK;
 }
 
@@ -972,7 +1030,7 @@ cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg)
     rc = CFII_ENOMEM;
     if (!(m->scratch = calloc(m->ny, sizeof *m->scratch))) goto out;
     if ((rc = build_columns(m))) goto out;
-    if ((rc = build_pattern(m))) goto out;
+    if ((rc = mark_rhs_signals(m)) || (rc = build_pattern(m))) goto out;
 
     /* Names used by expect and output.columns must exist. */
     rc = CFII_ESCENARIO;
@@ -1065,6 +1123,7 @@ void cl_free(cl_model *m)
         expr_free(m->sig_order[i]);
     free(m->sig_order);
     free(m->sig_ptr);
+    free(m->sig_rhs);
     free(m->sv);
     free(m->cp);
     free(m->input_sub);

@@ -123,6 +123,19 @@ void ctl_initial(const ctl_sub *s, const ctl_in *in, const double *thhat0, const
         y[L->etahf + k] = etahf0 ? etahf0[k] : 0;
 }
 
+/* chihat' = a + b chihat from z = z_{n+1} and wbar: (39), or X' of the
+ * Nussbaum law (section 4). */
+static void chihat_rate(const ctl_sub *s, double z, double wbar, double *a, double *b)
+{
+    if (s->last_step == CTL_NUSSBAUM) {
+        *a = s->gamma_N * wbar * z;
+        *b = 0;
+    } else {
+        *a = s->psi * wbar * z;
+        *b = -(s->psi * s->Psi);
+    }
+}
+
 /* w of the last step from z = z_{n+1}, wbar and the chihat slot. */
 static double last_w(const ctl_sub *s, double z, double wbar, double chihat)
 {
@@ -239,10 +252,9 @@ void ctl_rhs_last(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double 
     w->wbar_rest = -w->afd[n - 1] + s->epsp[n + 1] * s->c[n] * xi[0];
     w->wbar = s->k_last * z - w->chi * s->h * v + w->wbar_rest;
     w->w = last_w(s, z, w->wbar, chihat);
-    if (s->last_step == CTL_NUSSBAUM)
-        ydot[L->chihat] = s->gamma_N * w->wbar * z;
-    else
-        ydot[L->chihat] = s->psi * w->wbar * z - s->psi * s->Psi * chihat;
+    double ca, cb;
+    chihat_rate(s, z, w->wbar, &ca, &cb);
+    ydot[L->chihat] = ca + cb * chihat;
     ydot[L->v] = -s->h * v + w->w;
 
     memcpy(ydot + L->zf, w->zfd, sizeof(double) * (size_t)(n + 1));
@@ -282,23 +294,26 @@ void ctl_dw(const ctl_sub *s, const ctl_work *w, double chihat, double *dz, doub
     *dchihat = da * wbar;
 }
 
-double ctl_vrate_row(const ctl_sub *s, const ctl_work *w, double v, double gamma, double ach,
-                     double chp, double *chihat)
+/* z_{n+1} at v, and wbar into *wbar, the rest held at the last evaluation. */
+static double last_terms(const ctl_sub *s, const ctl_work *w, double v, double *wbar)
 {
     double chi, g = ctl_g(s->uM, v, &chi);
     double z = g + w->z_rest;
-    double wbar = s->k_last * z - chi * s->h * v + w->wbar_rest;
-    /* chihat' = a + b chihat: (39), or X' of the Nussbaum law. */
-    const double a = (s->last_step == CTL_NUSSBAUM ? s->gamma_N : s->psi) * wbar * z;
-    const double b = s->last_step == CTL_NUSSBAUM ? 0 : -s->psi * s->Psi;
+    *wbar = s->k_last * z - chi * s->h * v + w->wbar_rest;
+    return z;
+}
+
+double ctl_vrate_row(const ctl_sub *s, const ctl_work *w, double v, double gamma, double ach,
+                     double chp, double *chihat)
+{
+    double wbar, a, b, z = last_terms(s, w, v, &wbar);
+    chihat_rate(s, z, wbar, &a, &b);
     *chihat = chp + (gamma * (a + b * chp) - ach) / (1 - gamma * b);
     return -s->h * v + last_w(s, z, wbar, *chihat);
 }
 
 double ctl_vrate(const ctl_sub *s, const ctl_work *w, double v, double chihat)
 {
-    double chi, g = ctl_g(s->uM, v, &chi);
-    double z = g + w->z_rest;
-    double wbar = s->k_last * z - chi * s->h * v + w->wbar_rest;
+    double wbar, z = last_terms(s, w, v, &wbar);
     return -s->h * v + last_w(s, z, wbar, chihat);
 }

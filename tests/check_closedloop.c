@@ -228,6 +228,39 @@ START_TEST(grouped_jacobian_equals_column_by_column)
 }
 END_TEST
 
+/* Signals only the output uses are left out of the right-hand side and
+ * evaluated for each output row, after the rest: their columns must still be
+ * their expressions, also when one uses another, and a signal that a rate
+ * uses must stay in the right-hand side. */
+START_TEST(output_only_signals_are_evaluated_for_the_rows)
+{
+    static const char *const sets[] = {"signals.probe=3*x1 + u", "signals.probe2=probe - u",
+                                       "signals.used=0.1*sin(x1)",
+                                       "plant.states.x2.rate=u + d1 + used"};
+    static const char *const inline_rate[] = {"plant.states.x2.rate=u + d1 + 0.1*sin(x1)"};
+    run_result r, ref;
+    run_scenario(src_path("tests/data/minimal.yaml"), sets, 4, &r);
+    run_scenario(src_path("tests/data/minimal.yaml"), inline_rate, 1, &ref);
+    ck_assert_msg(r.status == CFII_OK || r.status == CFII_EBOUND, "%s", r.msg.text);
+    ck_assert_msg(ref.status == r.status, "%s", ref.msg.text);
+    ck_assert_uint_gt(r.nrow, 10);
+    ck_assert_uint_eq(r.nrow, ref.nrow);
+    long p = run_col(&r, "probe"), p2 = run_col(&r, "probe2"), x1 = run_col(&r, "x1");
+    long u = run_col(&r, "s1.u"), used = run_col(&r, "used"), rx1 = run_col(&ref, "x1");
+    ck_assert(p >= 0 && p2 >= 0 && x1 >= 0 && u >= 0 && used >= 0 && rx1 >= 0);
+    for (size_t i = 0; i < r.nrow; i++) {
+        double x = run_at(&r, i, x1), want = 3 * x + run_at(&r, i, u);
+        ck_assert_double_eq_tol(run_at(&r, i, p), want, 1e-12 * (1 + fabs(want)));
+        ck_assert_double_eq_tol(run_at(&r, i, p2), 3 * x, 1e-12 * (1 + fabs(want)));
+        ck_assert_double_eq_tol(run_at(&r, i, used), 0.1 * sin(x), 1e-15);
+        /* The rate that uses a signal gives the trajectory of the rate written out. */
+        ck_assert_double_eq_tol(x, run_at(&ref, i, rx1), 1e-12);
+    }
+    run_result_free(&r);
+    run_result_free(&ref);
+}
+END_TEST
+
 START_TEST(jacobian_matches_difference_quotients)
 {
     char *wide[] = {"controller.defaults.vartheta=10"};
@@ -287,6 +320,7 @@ int main(void)
     tcase_add_test(tc, initial_state_section5);
     tcase_add_test(tc, jacobian_matches_difference_quotients);
     tcase_add_test(tc, grouped_jacobian_equals_column_by_column);
+    tcase_add_test(tc, output_only_signals_are_evaluated_for_the_rows);
     tcase_add_test(tc, any_orders_and_sizes);
     tcase_add_test(tc, non_finite_rate_is_reported);
     suite_add_tcase(s, tc);
