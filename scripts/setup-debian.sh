@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Installs what cfii needs to build and test on Debian 12, if it is missing:
-# compiler, CMake, SUNDIALS (CVODE), libyaml, muparser, {fmt}, LAPACK, SuiteSparse
+# compiler, CMake, SUNDIALS (CVODE), libyaml, muparser, LAPACK, SuiteSparse
 # (KLU), nettle, Check, Python 3 with venv, and the plot scripts' packages in
 # .venv. Needs root (or sudo) only when a Debian package is missing.
 set -euo pipefail
-pkgs=(build-essential cmake pkg-config libsundials-dev libyaml-dev libmuparser-dev libfmt-dev
+pkgs=(build-essential cmake pkg-config libsundials-dev libyaml-dev libmuparser-dev
       liblapack-dev libblas-dev libsuitesparse-dev nettle-dev check python3 python3-venv valgrind)
 missing=()
 for p in "${pkgs[@]}"; do

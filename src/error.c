@@ -1,14 +1,17 @@
 /*
- * error.c: status names, message formatting and the warning list.
+ * error.c: status names, message formatting, the warning list, and where an
+ * output file is written (cfii_output_path).
  */
-#define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700 /* realpath */
 #include "cfii/error.h"
 
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 static const char *const status_names[CFII_NSTATUS] = {
     [CFII_OK] = "ok",
@@ -69,6 +72,31 @@ char *cfii_join(const char *a, const char *sep, const char *b)
     memcpy(r + la, sep, ls);
     memcpy(r + la + ls, b, lb + 1);
     return r;
+}
+
+char *cfii_output_path(const char *path, int *in_place)
+{
+    struct stat st, lst;
+    *in_place = stat(path, &st) == 0 && !S_ISREG(st.st_mode);
+    if (!*in_place && lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode)) {
+        char *target = realpath(path, NULL), name[4096];
+        if (target) return target;
+        /* A link to a file yet to be written: the name it holds, from the
+         * link's folder when relative. */
+        ssize_t n = readlink(path, name, sizeof name - 1);
+        if (n > 0) {
+            name[n] = 0;
+            const char *slash = strrchr(path, '/');
+            if (name[0] == '/' || !slash) return cfii_strdup(name);
+            char *dir = cfii_strdup(path);
+            if (!dir) return NULL;
+            dir[slash - path] = 0;
+            target = cfii_join(dir, "/", name);
+            free(dir);
+            return target;
+        }
+    }
+    return cfii_strdup(path);
 }
 
 double cfii_now(void)

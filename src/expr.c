@@ -69,6 +69,8 @@ struct expr {
     unsigned badcls; /* its class, 0 when unknown */
     int nbad;
     double dummy;
+    char **vars; /* the names it uses, as the factory saw them; sorted */
+    int nvars, capvars, oom;
 };
 
 /* muparser's built-in functions and constants, plus cfii's own names. */
@@ -182,12 +184,33 @@ static muFloat_t *factory(const muChar_t *name, void *ud)
     expr *e = ud;
     unsigned cls = 0;
     double *p = expr_symtab_lookup(e->st, name, &cls);
-    if (p && (cls & e->allowed)) return p;
+    if (p && (cls & e->allowed)) {
+        if (e->nvars == e->capvars) {
+            int cap = e->capvars ? 2 * e->capvars : 4;
+            char **v = realloc(e->vars, (size_t)cap * sizeof *v);
+            if (!v) {
+                e->oom = 1;
+                return p;
+            }
+            e->vars = v;
+            e->capvars = cap;
+        }
+        if (!(e->vars[e->nvars] = cfii_strdup(name)))
+            e->oom = 1;
+        else
+            e->nvars++;
+        return p;
+    }
     if (!e->nbad++) {
         snprintf(e->bad, sizeof e->bad, "%s", name);
         e->badcls = p ? cls : 0;
     }
     return &e->dummy;
+}
+
+static int cmp_name(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
 }
 
 cfii_status expr_compile(const char *src, const expr_symtab *st, unsigned allowed, expr **out,
@@ -206,6 +229,7 @@ cfii_status expr_compile(const char *src, const expr_symtab *st, unsigned allowe
     mupSetVarFactory(e->h, factory, e);
     mupSetExpr(e->h, src);
     (void)mupEval(e->h); /* parses and builds the bytecode */
+    if (e->oom) goto out;
     rc = CFII_ESCENARIO;
     if (e->nbad) {
         if (e->badcls)
@@ -220,6 +244,9 @@ cfii_status expr_compile(const char *src, const expr_symtab *st, unsigned allowe
         cfii_msgf(msg, "in expression '%s': %s", src, m && *m ? m : "syntax error");
         goto out;
     }
+    /* muparser's own list (mupGetExprVar) is in name order and parses the
+     * expression again at every call; this one is kept. */
+    if (e->nvars > 1) qsort(e->vars, (size_t)e->nvars, sizeof *e->vars, cmp_name);
     *out = e;
     e = NULL;
     rc = CFII_OK;
@@ -235,15 +262,12 @@ double expr_eval(const expr *e)
 
 int expr_nvars(const expr *e)
 {
-    return mupGetExprVarNum(e->h);
+    return e->nvars;
 }
 
 const char *expr_var_name(const expr *e, int i)
 {
-    const muChar_t *name = NULL;
-    muFloat_t *ptr = NULL;
-    mupGetExprVar(e->h, (unsigned)i, &name, &ptr);
-    return name;
+    return e->vars[i];
 }
 
 const char *expr_source(const expr *e)
@@ -255,6 +279,9 @@ void expr_free(expr *e)
 {
     if (!e) return;
     if (e->h) mupRelease(e->h);
+    for (int i = 0; i < e->nvars; i++)
+        free(e->vars[i]);
+    free(e->vars);
     free(e->src);
     free(e);
 }

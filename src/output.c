@@ -34,6 +34,7 @@ struct out_run {
     double *row;
     FILE *f;
     int to_stdout;
+    int in_place; /* the CSV is a device or FIFO: no .partial, no rename */
     char *final_name, *partial_name;
     int committed;
     metrics *met; /* per subsystem */
@@ -104,8 +105,9 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
         r->f = stdout;
         r->to_stdout = 1;
     } else if (csv_path) {
-        if (!(r->final_name = cfii_strdup(csv_path))) goto out;
-        if (!(r->partial_name = cfii_join(csv_path, "", ".partial"))) goto out;
+        if (!(r->final_name = cfii_output_path(csv_path, &r->in_place))) goto out;
+        if (!(r->partial_name = cfii_join(r->final_name, "", r->in_place ? "" : ".partial")))
+            goto out;
         if (!(r->f = fopen(r->partial_name, "w"))) {
             cfii_msgf(msg, "cannot write %s: %s", r->partial_name, strerror(errno));
             rc = CFII_EIO;
@@ -233,6 +235,10 @@ cfii_status out_close(out_run *r, out_end how, cfii_msg *msg)
         rc = CFII_EIO;
     }
     r->f = NULL;
+    if (r->in_place) {
+        r->committed = how == OUT_COMMIT;
+        return rc;
+    }
     if (how == OUT_COMMIT) {
         if (rename(r->partial_name, r->final_name)) {
             cfii_msgf(msg, "cannot rename %s to %s: %s", r->partial_name, r->final_name,
@@ -305,12 +311,18 @@ double out_t_reached(const out_run *r)
 cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta, cfii_msg *msg)
 {
     const scn_scenario *s = r->s;
-    char *tmp = cfii_join(path, "", ".partial");
-    if (!tmp) return CFII_ENOMEM;
+    int in_place;
+    char *final = cfii_output_path(path, &in_place);
+    char *tmp = final ? cfii_join(final, "", in_place ? "" : ".partial") : NULL;
+    if (!tmp) {
+        free(final);
+        return CFII_ENOMEM;
+    }
     FILE *f = fopen(tmp, "w");
     if (!f) {
         cfii_msgf(msg, "cannot write %s: %s", tmp, strerror(errno));
         free(tmp);
+        free(final);
         return CFII_EIO;
     }
     json_ks(f, "{\n  ", "cfii_version", meta->version);
@@ -388,13 +400,15 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
     fprintf(f, "}\n}\n");
     int bad = ferror(f);
     bad |= fclose(f) != 0;
-    if (bad || rename(tmp, path)) {
+    if (bad || (!in_place && rename(tmp, final))) {
         cfii_msgf(msg, "cannot write %s: %s", path, strerror(errno));
-        remove(tmp);
+        if (!in_place) remove(tmp);
         free(tmp);
+        free(final);
         return CFII_EIO;
     }
     free(tmp);
+    free(final);
     return CFII_OK;
 }
 
@@ -403,7 +417,7 @@ void out_free(out_run *r)
     if (!r) return;
     if (r->f && !r->to_stdout) {
         fclose(r->f);
-        remove(r->partial_name);
+        if (!r->in_place) remove(r->partial_name);
     }
     free(r->line);
     free(r->fbuf);

@@ -52,6 +52,19 @@ START_TEST(lists_only_used_names)
 }
 END_TEST
 
+START_TEST(lists_each_name_once_in_order)
+{
+    expr *e = NULL;
+    cfii_msg m;
+    ck_assert_int_eq(expr_compile("y*x + t*sin(x) - p/y + x^2", st, EXPR_ALL, &e, &m), CFII_OK);
+    ck_assert_int_eq(expr_nvars(e), 4);
+    const char *want[] = {"p", "t", "x", "y"};
+    for (int i = 0; i < 4; i++)
+        ck_assert_str_eq(expr_var_name(e, i), want[i]);
+    expr_free(e);
+}
+END_TEST
+
 START_TEST(unknown_name_is_named)
 {
     expr *e = NULL;
@@ -115,6 +128,7 @@ int main(void)
     tcase_add_checked_fixture(tc, setup, teardown);
     tcase_add_test(tc, binds_by_pointer);
     tcase_add_test(tc, lists_only_used_names);
+    tcase_add_test(tc, lists_each_name_once_in_order);
     tcase_add_test(tc, unknown_name_is_named);
     tcase_add_test(tc, syntax_error_is_reported);
     tcase_add_test(tc, invisible_class_is_refused);

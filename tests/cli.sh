@@ -16,6 +16,21 @@ if grep -q '"status": "ok"' "$dir/e1.json" && grep -q '"scenario_sha256": "[0-9a
 if python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['subsystems']['s1']['max_abs_e_after_settle'] <= 0.02 and d['solver']['steps'] > 0" "$dir/e1.json"; then ok; else bad "summary metrics"; fi
 [ -e "$dir/e1.csv.partial" ] && bad "partial file left behind" || ok
 
+# A device as the output is written in place, a symbolic link to a file
+# through its target: a rename would replace either (as root, cfii -o
+# /dev/null used to turn /dev/null into a regular file).
+ln -s /dev/null "$dir/null.csv"
+ln -s /dev/null "$dir/null.json"
+expect 0 "run into a link to /dev/null" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/null.csv" --summary "$dir/null.json" -q
+[ -L "$dir/null.csv" ] && [ -L "$dir/null.json" ] && [ -c /dev/null ] && ok || bad "output link or device replaced"
+[ ! -e "$dir/null.csv.partial" ] && [ ! -e /dev/null.partial ] && ok || bad "a partial file next to a device"
+mkdir "$dir/real"
+ln -s real/e1.csv "$dir/link.csv"
+expect 0 "run into a link to a file" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/link.csv" -q
+[ -L "$dir/link.csv" ] && cmp -s "$dir/real/e1.csv" "$dir/e1.csv" && ok || bad "a link's target not written, or the link replaced"
+expect 0 "run into a link to a file again" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/link.csv" -q --set time.end=1
+[ -L "$dir/link.csv" ] && [ "$(wc -l <"$dir/real/e1.csv")" = 102 ] && ok || bad "an existing link's target not replaced"
+
 expect 1 "tightened bound" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/t.csv" -q --set expect.0.max_abs=0.001
 grep -q "bound failed: |s1.e| reaches" "$dir/err" && ok || bad "bound message: $(cat "$dir/err")"
 [ -e "$dir/t.csv" ] && ok || bad "a complete run with a failed bound keeps its CSV"

@@ -55,7 +55,7 @@ cfii_status expr_compile(const char *src, const expr_symtab *st, unsigned allowe
 
 double expr_eval(const expr *e);
 
-/* The names the expression uses, in muparser's order. */
+/* The names the expression uses, in strcmp order (muparser's). */
 int expr_nvars(const expr *e);
 const char *expr_var_name(const expr *e, int i);
 const char *expr_source(const expr *e);
