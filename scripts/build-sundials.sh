@@ -12,10 +12,34 @@
 # The source comes through apt from the Debian archive the machine already
 # uses (signed indices), with a private source list, so the system's apt
 # configuration is not touched. Needs cmake and a C compiler.
+#
+# SIMD: like GROMACS (GMX_SIMD=AUTO), the build uses what this machine has:
+# on an x86-64 with AVX2 and FMA it is compiled for x86-64-v3, which makes
+# the dense LU, its solves and the vector operations about a third shorter
+# (docs/solver.md), and such a build does not run on older processors. Set
+# CFII_MARCH to choose: CFII_MARCH=x86-64 (any x86-64, e.g. for a cluster
+# whose nodes are older than the machine that builds), or another -march
+# value. Not AVX-512 (-march=native here): valgrind 3.19 cannot run it.
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 prefix="$top/.deps/sundials"
-[ -f "$prefix/lib/cmake/sundials/SUNDIALSConfig.cmake" ] && exit 0
+march=${CFII_MARCH:-auto}
+if [ "$march" = auto ]; then
+    march=
+    flags=" $(grep -m 1 '^flags' /proc/cpuinfo 2>/dev/null || true) "
+    if [ "$(uname -m)" = x86_64 ]; then
+        march=x86-64-v3
+        for f in avx avx2 bmi1 bmi2 f16c fma abm movbe xsave; do
+            [[ "$flags" == *" $f "* ]] || march=
+        done
+    fi
+fi
+stamp="march=${march:-default}"
+if [ -f "$prefix/lib/cmake/sundials/SUNDIALSConfig.cmake" ]; then
+    [ "$(cat "$prefix/cfii-build" 2>/dev/null)" = "$stamp" ] && exit 0
+    echo "cfii: .deps/sundials was built for another target; building it for $stamp"
+    rm -rf "$prefix"
+fi
 work="$top/.deps/sundials-src"
 rm -rf "$work"
 mkdir -p "$work/lists/partial" "$work/parts"
@@ -40,13 +64,15 @@ apt-get "${opts[@]}" update -qq >/dev/null
 }
 tar -C "$work" -xf "$work"/sundials_6.4.1+dfsg1.orig.tar.xz
 src=$(find "$work" -maxdepth 1 -type d -name 'sundials-6.4.1*' | head -n 1)
-echo "cfii: building CVODE with optimisation into .deps/sundials"
+echo "cfii: building CVODE with optimisation ($stamp) into .deps/sundials"
 cmake -S "$src" -B "$work/build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="$prefix" \
     -DBUILD_CVODE=ON -DBUILD_ARKODE=OFF -DBUILD_CVODES=OFF -DBUILD_IDA=OFF -DBUILD_IDAS=OFF \
     -DBUILD_KINSOL=OFF -DBUILD_SHARED_LIBS=OFF -DBUILD_STATIC_LIBS=ON -DEXAMPLES_ENABLE_C=OFF \
     -DEXAMPLES_INSTALL=OFF -DBUILD_FORTRAN_MODULE_INTERFACE=OFF \
-    -DCMAKE_POSITION_INDEPENDENT_CODE=ON >"$work/build.log" 2>&1
+    -DCMAKE_POSITION_INDEPENDENT_CODE=ON \
+    -DCMAKE_C_FLAGS_RELEASE="-O3 -DNDEBUG${march:+ -march=$march}" >"$work/build.log" 2>&1
 cmake --build "$work/build" -j"$(nproc)" >>"$work/build.log" 2>&1
 cmake --install "$work/build" >>"$work/build.log" 2>&1
+echo "$stamp" >"$prefix/cfii-build"
 rm -rf "$work"
 echo "cfii: CVODE built"
