@@ -60,6 +60,15 @@ controller:
 
 time: {end: 20, step: 0.01}
 
+# Tighter than cfii's default rtol 1e-7, at almost no cost. In the first
+# 0.1 s the Nussbaum gain swings v between the input limits every few
+# milliseconds (|w| up to 4e6), and that amplifies local errors by about
+# 1e3: at rtol 1e-7 the e_j end 4.6e-4 away from a tight solution. The step
+# size is set by a lightly damped closed-loop mode near 770 rad/s, not by
+# the tolerance, so rtol 1e-9 takes 5 % more steps (46838 against 44764)
+# and lands within 1.2e-5 (docs/accuracy.md, scripts/accuracy.py).
+solver: {rtol: 1e-9}
+
 # The bound 0.02 of Example 1 does not hold with the Nussbaum law: measured
 # max |e| on [10, 20] is 0.128 (s1) and 0.087 (s2) (docs/results.md). These
 # bounds record that measurement with a margin.

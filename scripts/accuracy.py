@@ -3,7 +3,7 @@
 Example 1 with the bounding and the Nussbaum last step, and the USV with
 Controller 2 (I&I) and Controller 1 (Lyapunov), each at rtol 1e-6 and 1e-7
 and Newton convergence coefficients 0.1 (the default) and 1e-3, the rest at
-cfii's defaults. For each run: steps, Newton iterations, wall time, and the
+cfii's defaults, and once as shipped (the scenario's own solver settings). For each run: steps, Newton iterations, wall time, and the
 largest deviation of every e_j from a tight run (rtol 1e-11, atol 1e-13)
 over all output samples, with where it happens. Then the spread of that
 deviation for Example 1 over 8 initial states x11(0) = 0.992 to 1.006, at
@@ -41,18 +41,23 @@ def main():
             _, tight = run_cfii(CFII, path, extra + ["solver.rtol=1e-11", "solver.atol=1e-13",
                                                      "solver.max_steps=10000000"], d, "tight")
             cols = [c for c in tight[0] if c.endswith(".e")]
-            for rtol in ["1e-6", "1e-7"]:
-                for coef in ["0.1", "1e-3"]:
+            for rtol, coef in [(r, c) for r in ["1e-6", "1e-7"] for c in ["0.1", "1e-3"]] + [
+                    (None, None)]:
+                if rtol is None:  # the scenario file as shipped, cfii's defaults for the rest
+                    data, r = run_cfii(CFII, path, extra, d, "r")
+                    rtol = f"{data['solver']['rtol']:.0e}".replace("e-0", "e-") + " (as shipped)"
+                    coef = "0.1"
+                else:
                     data, r = run_cfii(CFII, path, extra + [f"solver.rtol={rtol}",
                                                             f"solver.nonlin_conv_coef={coef}"],
                                        d, "r")
-                    dev, t, c = max((abs(a[c] - b[c]), a["t"], c) for a, b in zip(r, tight)
-                                    for c in cols)
-                    s = data["solver"]
-                    rows.append(f"| {label} | {rtol} | {coef} | {data['status']} | {s['steps']} | "
-                                f"{s['nonlin_iters']} | {data['wall_time_s']:.3f} | {dev:.1e} | "
-                                f"{c} at t = {t:g} |")
-                    print(rows[-1], flush=True)
+                dev, t, c = max((abs(a[c] - b[c]), a["t"], c) for a, b in zip(r, tight)
+                                for c in cols)
+                s = data["solver"]
+                rows.append(f"| {label} | {rtol} | {coef} | {data['status']} | {s['steps']} | "
+                            f"{s['nonlin_iters']} | {data['wall_time_s']:.3f} | {dev:.1e} | "
+                            f"{c} at t = {t:g} |")
+                print(rows[-1], flush=True)
         spread = ["| rtol | saturation_restart | mean steps | median deviation | largest deviation |",
                   "|---|---|---|---|---|"]
         path = os.path.join(ROOT, "scenarios", "example1.yaml")
