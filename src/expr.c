@@ -6,6 +6,15 @@
  * the bound address from the symbol table, or records the name as unknown
  * (or as not visible in this context) and returns a dummy so that parsing
  * can finish and the error can be reported with the name.
+ *
+ * Evaluation skips muparser where the answer is known: an expression without
+ * names is its value; one that is a name alone reads it; one of at most
+ * MEMO_VARS names keeps its last value with the bits of its names' values
+ * then, and returns it while they are unchanged. About half of the
+ * right-hand sides repeat the last one's t (the Jacobian's column groups and
+ * the Newton iterations of a step), and a group of columns changes a few
+ * states only, so references, exosystem inputs and regressors are mostly
+ * unchanged. muparser is deterministic: the value is the one it would give.
  */
 #include "cfii/expr.h"
 
@@ -60,6 +69,9 @@ static cfii_status grow_slots(expr_symtab *st)
     return CFII_OK;
 }
 
+#define MEMO_VARS 4
+enum { EK_PLAIN, EK_CONST, EK_NAME, EK_MEMO };
+
 struct expr {
     muParserHandle_t h;
     const expr_symtab *st;
@@ -71,6 +83,11 @@ struct expr {
     double dummy;
     char **vars; /* the names it uses, as the factory saw them; sorted */
     int nvars, capvars, oom;
+    int kind;                     /* EK_* */
+    const double *key[MEMO_VARS]; /* EK_MEMO: the names' values, */
+    double keyv[MEMO_VARS];       /* their bits at the last evaluation, */
+    double value;                 /* and its value (EK_CONST: the value) */
+    int fresh;                    /* value and keyv are set */
 };
 
 /* muparser's built-in functions and constants, plus cfii's own names. */
@@ -208,6 +225,18 @@ static muFloat_t *factory(const muChar_t *name, void *ud)
     return &e->dummy;
 }
 
+/* 1 when src is name with blanks around it at most. */
+static int is_name_alone(const char *src, const char *name)
+{
+    while (isspace((unsigned char)*src))
+        src++;
+    size_t n = strlen(name);
+    if (strncmp(src, name, n)) return 0;
+    for (src += n; *src; src++)
+        if (!isspace((unsigned char)*src)) return 0;
+    return 1;
+}
+
 static int cmp_name(const void *a, const void *b)
 {
     return strcmp(*(char *const *)a, *(char *const *)b);
@@ -247,6 +276,15 @@ cfii_status expr_compile(const char *src, const expr_symtab *st, unsigned allowe
     /* muparser's own list (mupGetExprVar) is in name order and parses the
      * expression again at every call; this one is kept. */
     if (e->nvars > 1) qsort(e->vars, (size_t)e->nvars, sizeof *e->vars, cmp_name);
+    if (e->nvars == 0) {
+        e->kind = EK_CONST;
+        e->value = mupEval(e->h);
+    } else if (e->nvars <= MEMO_VARS) {
+        unsigned cls;
+        for (int i = 0; i < e->nvars; i++)
+            e->key[i] = expr_symtab_lookup(st, e->vars[i], &cls);
+        e->kind = e->nvars == 1 && is_name_alone(src, e->vars[0]) ? EK_NAME : EK_MEMO;
+    }
     *out = e;
     e = NULL;
     rc = CFII_OK;
@@ -255,9 +293,30 @@ out:
     return rc;
 }
 
-double expr_eval(const expr *e)
+double expr_eval(const expr *ce)
 {
-    return mupEval(e->h);
+    expr *e = (expr *)ce; /* the memo is not part of the expression's value */
+    switch (e->kind) {
+    case EK_CONST:
+        return e->value;
+    case EK_NAME:
+        return *e->key[0];
+    case EK_MEMO: {
+        int same = e->fresh;
+        for (int i = 0; i < e->nvars; i++)
+            if (memcmp(e->key[i], &e->keyv[i], sizeof(double))) {
+                same = 0;
+                e->keyv[i] = *e->key[i];
+            }
+        if (!same) {
+            e->value = mupEval(e->h);
+            e->fresh = 1;
+        }
+        return e->value;
+    }
+    default:
+        return mupEval(e->h);
+    }
 }
 
 int expr_nvars(const expr *e)

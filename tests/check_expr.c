@@ -110,6 +110,35 @@ START_TEST(names_are_checked)
 }
 END_TEST
 
+START_TEST(evaluation_follows_every_change)
+{
+    /* A constant, a name alone, a remembered value (at most four names) and
+     * plain muparser: each must see every change of its names' values. */
+    const char *src[] = {"2*pi", " x ", "1/x + 0*t", "x + y + p + t + 1/x"};
+    expr *e[4] = {NULL};
+    cfii_msg m;
+    for (int i = 0; i < 4; i++)
+        ck_assert_int_eq(expr_compile(src[i], st, EXPR_ALL, &e[i], &m), CFII_OK);
+    const double xs[] = {3, 3, 0.0, -0.0, 2, 2, 0.5};
+    y = 1;
+    p = 2;
+    t = 0;
+    for (size_t k = 0; k < sizeof xs / sizeof *xs; k++) {
+        x = xs[k];
+        t = k == 5 ? 1 : t; /* a change of t alone */
+        ck_assert_double_eq(expr_eval(e[0]), 2 * 3.14159265358979323846);
+        ck_assert(memcmp(&(double){expr_eval(e[1])}, &x, sizeof x) == 0);
+        const double inv = 1 / x, want3 = inv + 0 * t, want4 = x + y + p + t + inv;
+        /* 1/0 and 1/-0 differ in sign only: the memo compares bits. */
+        ck_assert(memcmp(&(double){expr_eval(e[2])}, &want3, sizeof want3) == 0);
+        ck_assert(isinf(want4) ? expr_eval(e[3]) == want4
+                               : fabs(expr_eval(e[3]) - want4) <= 1e-15 * fabs(want4));
+    }
+    for (int i = 0; i < 4; i++)
+        expr_free(e[i]);
+}
+END_TEST
+
 START_TEST(division_by_zero_is_not_finite)
 {
     expr *e = NULL;
@@ -133,6 +162,7 @@ int main(void)
     tcase_add_test(tc, syntax_error_is_reported);
     tcase_add_test(tc, invisible_class_is_refused);
     tcase_add_test(tc, names_are_checked);
+    tcase_add_test(tc, evaluation_follows_every_change);
     tcase_add_test(tc, division_by_zero_is_not_finite);
     suite_add_tcase(s, tc);
     return run_suite(s);
