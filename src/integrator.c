@@ -197,12 +197,12 @@ static int pn_initialize(SUNNonlinearSolver nls)
 
 /* Residual of actuator row j of the BDF system as a function of its
  * correction c, with chihat_j following v_j through its own row:
- * rl1*zn1_v + c - gamma * v'(ypred_v + c, chihat(ypred_v + c)). */
+ * rl1*zn1_v + c - gamma * v'(ypred_v + c, chihat(ypred_v + c)); *chihat is
+ * that chihat_j. */
 static double row_res(const cl_model *m, size_t j, double a, double gamma, double vp, double c,
-                      double ach, double chp)
+                      double ach, double chp, double *chihat)
 {
-    double chihat;
-    return a + c - gamma * cl_vrate_row(m, j, vp + c, gamma, ach, chp, &chihat);
+    return a + c - gamma * cl_vrate_row(m, j, vp + c, gamma, ach, chp, chihat);
 }
 
 /* Solves every actuator row exactly for its correction, the rest held; adds
@@ -225,7 +225,8 @@ static int project(pn *p, N_Vector ycor, void *cvode)
         const size_t iv = cl_v_index(m, j), ich = cl_chihat_index(m, j);
         const double a = rl1 * z1[iv], vp = yp[iv], c0 = yc[iv];
         const double ach = rl1 * z1[ich], chp = yp[ich];
-        double lo = c0, hi = c0, flo = row_res(m, j, a, gamma, vp, lo, ach, chp), fhi = flo;
+        double chlo, lo = c0, hi = c0, flo = row_res(m, j, a, gamma, vp, lo, ach, chp, &chlo);
+        double fhi = flo, chhi = chlo;
         if (flo == 0) continue;
         /* Bracket: step away from c0 in the downhill direction, doubling. */
         double step = fmax(1e-8 * fmax(fabs(vp + c0), 1.0), fabs(flo) / (1.0 + gamma * 1e3));
@@ -234,13 +235,15 @@ static int project(pn *p, N_Vector ycor, void *cvode)
             if (flo > 0) {
                 hi = lo;
                 fhi = flo;
+                chhi = chlo;
                 lo = hi - step;
-                flo = row_res(m, j, a, gamma, vp, lo, ach, chp);
+                flo = row_res(m, j, a, gamma, vp, lo, ach, chp, &chlo);
             } else {
                 lo = hi;
                 flo = fhi;
+                chlo = chhi;
                 hi = lo + step;
-                fhi = row_res(m, j, a, gamma, vp, hi, ach, chp);
+                fhi = row_res(m, j, a, gamma, vp, hi, ach, chp, &chhi);
             }
             if (!isfinite(flo) || !isfinite(fhi)) break;
             if ((flo <= 0 && fhi >= 0)) {
@@ -253,37 +256,43 @@ static int project(pn *p, N_Vector ycor, void *cvode)
         /* Bisection with an Illinois secant step, to full precision: the
          * row's residual, not just v_j, must vanish, or the next linear solve
          * (with a Jacobian whose slope in this row is stale) spreads it over
-         * the other components. */
+         * the other components. glo and ghi are the residuals the secant
+         * uses: flo and fhi, the one of an end kept twice halved. The end
+         * kept is the one of smaller true residual, with the chihat_j its
+         * evaluation gave. */
         int side = 0;
-        double c = lo;
+        double glo = flo, ghi = fhi;
         for (int it = 0; it < 200 && hi - lo > 4e-16 * fmax(fabs(vp + lo), fabs(vp + hi)) + 1e-300;
              it++) {
-            c = (lo * fhi - hi * flo) / (fhi - flo);
+            double c = (lo * ghi - hi * glo) / (ghi - glo), ch;
             if (!(c > lo && c < hi)) c = 0.5 * (lo + hi);
-            double fc = row_res(m, j, a, gamma, vp, c, ach, chp);
+            double fc = row_res(m, j, a, gamma, vp, c, ach, chp, &ch);
             if (fc == 0) {
                 lo = hi = c;
+                flo = fhi = 0;
+                chlo = chhi = ch;
                 break;
             }
             if (fc < 0) {
                 lo = c;
-                flo = fc;
-                if (side == -1) fhi *= 0.5;
+                glo = flo = fc;
+                chlo = ch;
+                if (side == -1) ghi *= 0.5;
                 side = -1;
             } else {
                 hi = c;
-                fhi = fc;
-                if (side == 1) flo *= 0.5;
+                ghi = fhi = fc;
+                chhi = ch;
+                if (side == 1) glo *= 0.5;
                 side = 1;
             }
         }
-        c = fabs(flo) < fabs(fhi) ? lo : hi;
+        const int at_lo = fabs(flo) < fabs(fhi);
+        const double c = at_lo ? lo : hi;
         dl[iv] += c - c0;
         yc[iv] = c;
         /* chihat_j from its own row at the new v_j. */
-        double chihat;
-        cl_vrate_row(m, j, vp + c, gamma, ach, chp, &chihat);
-        const double cch = chihat - chp;
+        const double cch = (at_lo ? chlo : chhi) - chp;
         dl[ich] += cch - yc[ich];
         yc[ich] = cch;
         p->u->projections++;
