@@ -25,6 +25,7 @@ else()
   message(WARNING "no KLU (Debian: libsuitesparse-dev): only dense linear solvers")
 endif()
 find_package(muparser CONFIG REQUIRED)
+find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)
@@ -86,7 +87,7 @@ target_compile_definitions(cfii_core PRIVATE CFII_VERSION="${PROJECT_VERSION}"
                            $<$<BOOL:${CFII_KLU}>:CFII_HAVE_KLU>)
 target_link_libraries(cfii_core
   PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
-         ${CFII_KLU} ${CFII_KLU_LIBS} muparser::muparser ${CFII_DEPS} ${LAPACK_LIBRARIES} m)
+         ${CFII_KLU} ${CFII_KLU_LIBS} muparser::muparser Threads::Threads ${CFII_DEPS} ${LAPACK_LIBRARIES} m)
 
 # libFuzzer targets (scripts/fuzz.sh configures this with clang).
 option(CFII_FUZZ "build the libFuzzer targets in fuzz/ (needs clang)" OFF)

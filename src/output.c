@@ -4,6 +4,13 @@
  * Metrics are integrals over the output samples (trapezoidal rule): IAE and
  * ISE of e, RMS of e after the settle time, control energy of u; the time
  * saturated counts the output intervals that start with |v| >= uM.
+ *
+ * The CSV's rows are formatted and written by a thread of their own, so that
+ * a run's formatting overlaps its integration: out_row copies each row's
+ * numbers into one of NCHUNK blocks of CHUNK_ROWS rows and hands a full
+ * block over; the writer takes the blocks in order. out_close hands over
+ * the last rows and waits for the writer, so a closed CSV, partial or final,
+ * holds every row given to out_row, whole.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "cfii/output.h"
@@ -13,8 +20,30 @@
 #include <errno.h>
 #include <fnmatch.h>
 #include <math.h>
+#include <pthread.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+
+#define NCHUNK 4
+#define CHUNK_ROWS 128
+
+/* The CSV writer thread and its blocks of rows (nsel numbers each). */
+typedef struct writer {
+    pthread_t thread;
+    pthread_mutex_t mu;
+    pthread_cond_t ready, freed;
+    double *block[NCHUNK];
+    size_t nrows[NCHUNK];
+    int next;   /* the writer's next block */
+    int nready; /* blocks handed over and not yet written */
+    int done;   /* no more blocks */
+    int err;    /* errno of the first failed write, or 0 */
+    FILE *f;
+    size_t nsel;
+    int precision;
+    char *line; /* one CSV row: nsel numbers of at most NF_MAX bytes and separators */
+} writer;
 
 typedef struct metrics {
     double max_e, max_e_settle, iae, ise, ise_settle, sat_time, energy;
@@ -44,8 +73,128 @@ struct out_run {
     long nrows;
     double t_last, settle;
     char *fbuf;
-    char *line; /* one CSV row: nsel numbers of at most NF_MAX bytes and separators */
+    writer *w; /* NULL: no CSV */
+    int fill;  /* the block out_row fills */
 };
+
+/* Formats one block's rows into the CSV; returns 0 or an errno. */
+static int write_block(writer *w, const double *v, size_t nrows)
+{
+    for (size_t i = 0; i < nrows; i++, v += w->nsel) {
+        char *p = w->line;
+        for (size_t k = 0; k < w->nsel; k++) {
+            if (k) *p++ = ',';
+            p += nf_double(p, v[k], w->precision);
+        }
+        *p++ = '\n';
+        if (fwrite(w->line, 1, (size_t)(p - w->line), w->f) != (size_t)(p - w->line))
+            return errno ? errno : EIO;
+    }
+    return 0;
+}
+
+static void *writer_main(void *arg)
+{
+    writer *w = arg;
+    pthread_mutex_lock(&w->mu);
+    for (;;) {
+        while (!w->nready && !w->done)
+            pthread_cond_wait(&w->ready, &w->mu);
+        if (!w->nready) break;
+        const int b = w->next, failed = w->err != 0;
+        pthread_mutex_unlock(&w->mu);
+        const int e = failed ? 0 : write_block(w, w->block[b], w->nrows[b]);
+        pthread_mutex_lock(&w->mu);
+        if (e && !w->err) w->err = e;
+        w->next = (b + 1) % NCHUNK;
+        w->nready--;
+        pthread_cond_signal(&w->freed);
+    }
+    pthread_mutex_unlock(&w->mu);
+    return NULL;
+}
+
+/* Hands block r->fill over to the writer and waits for a free one; returns
+ * the writer's error (an errno), or 0. */
+static int writer_push(out_run *r)
+{
+    writer *w = r->w;
+    pthread_mutex_lock(&w->mu);
+    w->nready++;
+    pthread_cond_signal(&w->ready);
+    while (w->nready == NCHUNK)
+        pthread_cond_wait(&w->freed, &w->mu);
+    r->fill = (w->next + w->nready) % NCHUNK;
+    w->nrows[r->fill] = 0;
+    const int e = w->err;
+    pthread_mutex_unlock(&w->mu);
+    return e;
+}
+
+static void writer_free(writer *w)
+{
+    for (int b = 0; b < NCHUNK; b++)
+        free(w->block[b]);
+    free(w->line);
+    free(w);
+}
+
+static cfii_status writer_start(out_run *r, cfii_msg *msg)
+{
+    writer *w = calloc(1, sizeof *w);
+    if (!w) return CFII_ENOMEM;
+    w->f = r->f;
+    w->nsel = r->nsel;
+    w->precision = r->s->precision;
+    int ok = (w->line = malloc((r->nsel + 1) * (NF_MAX + 1))) != NULL;
+    for (int b = 0; ok && b < NCHUNK; b++)
+        ok = (w->block[b] = malloc(CHUNK_ROWS * r->nsel * sizeof **w->block)) != NULL;
+    if (!ok) {
+        writer_free(w);
+        return CFII_ENOMEM;
+    }
+    pthread_mutex_init(&w->mu, NULL);
+    pthread_cond_init(&w->ready, NULL);
+    pthread_cond_init(&w->freed, NULL);
+    /* The writer takes no signals: SIGINT and SIGTERM stay the run's. */
+    sigset_t all, old;
+    sigfillset(&all);
+    pthread_sigmask(SIG_BLOCK, &all, &old);
+    const int e = pthread_create(&w->thread, NULL, writer_main, w);
+    pthread_sigmask(SIG_SETMASK, &old, NULL);
+    if (e) {
+        pthread_cond_destroy(&w->freed);
+        pthread_cond_destroy(&w->ready);
+        pthread_mutex_destroy(&w->mu);
+        writer_free(w);
+        cfii_msgf(msg, "cannot start the CSV writer: %s", strerror(e));
+        return CFII_ENOMEM;
+    }
+    r->w = w;
+    r->fill = 0;
+    return CFII_OK;
+}
+
+/* Hands over the rows so far, waits for the writer to finish and frees it;
+ * returns its error (an errno), or 0. */
+static int writer_stop(out_run *r)
+{
+    writer *w = r->w;
+    if (!w) return 0;
+    pthread_mutex_lock(&w->mu);
+    if (w->nrows[r->fill]) w->nready++;
+    w->done = 1;
+    pthread_cond_signal(&w->ready);
+    pthread_mutex_unlock(&w->mu);
+    pthread_join(w->thread, NULL);
+    const int e = w->err;
+    pthread_cond_destroy(&w->freed);
+    pthread_cond_destroy(&w->ready);
+    pthread_mutex_destroy(&w->mu);
+    writer_free(w);
+    r->w = NULL;
+    return e;
+}
 
 cfii_status out_select(const cl_model *m, const scn_scenario *s, size_t **idx, size_t *n,
                        cfii_msg *msg)
@@ -100,7 +249,6 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
         r->expect_col[i] = cl_column_index(m, s->expects[i].signal);
     if ((rc = out_select(m, s, &r->sel, &r->nsel, msg))) goto out;
     rc = CFII_ENOMEM;
-    if (!(r->line = malloc((r->nsel + 1) * (NF_MAX + 1)))) goto out;
     if (csv_path && !strcmp(csv_path, "-")) {
         r->f = stdout;
         r->to_stdout = 1;
@@ -119,6 +267,7 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
         for (size_t k = 0; k < r->nsel; k++)
             fprintf(r->f, "%s%s", k ? "," : "", cl_column_name(m, r->sel[k]));
         fputc('\n', r->f);
+        if ((rc = writer_start(r, msg))) goto out;
     }
     *out = r;
     r = NULL;
@@ -139,17 +288,15 @@ cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg)
         return CFII_ESOLVER;
     }
     const double *row = r->row;
-    if (r->f) {
-        char *p = r->line;
-        for (size_t k = 0; k < r->nsel; k++) {
-            if (k) *p++ = ',';
-            p += nf_double(p, row[r->sel[k]], s->precision);
-        }
-        *p++ = '\n';
-        fwrite(r->line, 1, (size_t)(p - r->line), r->f);
-        if (ferror(r->f)) {
+    if (r->w) {
+        writer *w = r->w;
+        double *dst = w->block[r->fill] + w->nrows[r->fill] * r->nsel;
+        for (size_t k = 0; k < r->nsel; k++)
+            dst[k] = row[r->sel[k]];
+        int e;
+        if (++w->nrows[r->fill] == CHUNK_ROWS && (e = writer_push(r))) {
             cfii_msgf(msg, "cannot write %s: %s", r->partial_name ? r->partial_name : "stdout",
-                      strerror(errno));
+                      strerror(e));
             return CFII_EIO;
         }
     }
@@ -221,6 +368,13 @@ cfii_status out_close(out_run *r, out_end how, cfii_msg *msg)
 {
     cfii_status rc = CFII_OK;
     if (!r->f) return CFII_OK;
+    const int e = writer_stop(r);
+    if (e && how == OUT_COMMIT) {
+        cfii_msgf(msg, "cannot write %s: %s", r->partial_name ? r->partial_name : "stdout",
+                  strerror(e));
+        how = OUT_DISCARD;
+        rc = CFII_EIO;
+    }
     if (r->to_stdout) {
         if (fflush(stdout)) {
             cfii_msgf(msg, "cannot write stdout: %s", strerror(errno));
@@ -417,11 +571,11 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
 void out_free(out_run *r)
 {
     if (!r) return;
+    writer_stop(r);
     if (r->f && !r->to_stdout) {
         fclose(r->f);
         if (!r->in_place) remove(r->partial_name);
     }
-    free(r->line);
     free(r->fbuf);
     free(r->final_name);
     free(r->partial_name);

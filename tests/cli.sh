@@ -59,6 +59,13 @@ expect 3 "bad --set value" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/x
 [ -e "$dir/x.csv" ] || [ -e "$dir/x.csv.partial" ] && bad "output written for an invalid scenario" || ok
 expect 5 "missing file" "$cfii" run "$dir/none.yaml" -o "$dir/none.csv"
 expect 5 "unwritable output" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/no/such/dir/x.csv"
+if [ -c /dev/full ]; then
+    # A write that fails part-way (the CSV's rows go through a writer thread).
+    expect 5 "full device" "$cfii" run "$src/scenarios/example1.yaml" -o /dev/full -q
+    grep -q "cannot write /dev/full: No space left on device" "$dir/err" && ok || bad "full device message: $(cat "$dir/err")"
+    expect 5 "summary on a full device" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/full.csv" --summary /dev/full -q
+    [ -c /dev/full ] && ok || bad "/dev/full replaced"
+fi
 
 expect 4 "solver failure" "$cfii" run "$src/tests/data/blowup.yaml" -o "$dir/b.csv"
 [ -e "$dir/b.csv" ] && bad "final name used for a failed run" || ok
