@@ -88,37 +88,23 @@ static int rhs_fn(sunrealtype t, N_Vector y, N_Vector ydot, void *data)
     return rc;
 }
 
-static int jac_eval(ud *u, sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J)
+/* The Jacobian's entries, in compressed columns of cfii's pattern, into vals. */
+static int jac_values(ud *u, sunrealtype t, N_Vector y, N_Vector fy, double *vals)
 {
     sunrealtype h = 0;
-    const size_t ny = cl_size(u->m);
     CVodeGetCurrentStep(u->cvode, &h);
     CVodeGetErrWeights(u->cvode, u->ewt);
     u->rhs_jac += (long)u->ngroups + 1;
-#ifdef CFII_HAVE_KLU
-    if (u->sparse) {
-        /* The pattern is CVODE's compressed-column matrix as it stands. */
-        sunindextype *cp = SUNSparseMatrix_IndexPointers(J), *ri = SUNSparseMatrix_IndexValues(J);
-        for (size_t k = 0; k <= ny; k++)
-            cp[k] = (sunindextype)u->colptr[k];
-        for (size_t e = 0; e < u->nnz; e++)
-            ri[e] = (sunindextype)u->rowind[e];
-        return cl_jac(u->m, t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy),
-                      N_VGetArrayPointer(u->ewt), h, SUNSparseMatrix_Data(J), u->jtmp);
-    }
-#endif
+    double t0 = clock_start(u);
     int rc = cl_jac(u->m, t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy),
-                    N_VGetArrayPointer(u->ewt), h, u->jvals, u->jtmp);
-    if (rc) return rc;
-    /* Scattered into the column-major dense matrix. */
-    double *D = SUNDenseMatrix_Data(J);
-    memset(D, 0, ny * ny * sizeof *D);
-    for (size_t k = 0; k < ny; k++)
-        for (size_t e = u->colptr[k]; e < u->colptr[k + 1]; e++)
-            D[k * ny + u->rowind[e]] = u->jvals[e];
-    return 0;
+                    N_VGetArrayPointer(u->ewt), h, vals, u->jtmp);
+    clock_add(u, t0, &u->t_jac);
+    return rc;
 }
 
+#ifdef CFII_HAVE_KLU
+/* KLU: the Jacobian into CVODE's compressed-column matrix, whose pattern is
+ * cfii's as it stands; CVODE forms I - gamma J from a saved copy. */
 static int jac_fn(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *data, N_Vector t1,
                   N_Vector t2, N_Vector t3)
 {
@@ -126,10 +112,44 @@ static int jac_fn(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *dat
     (void)t2;
     (void)t3;
     ud *u = data;
-    double t0 = clock_start(u);
-    int rc = jac_eval(u, t, y, fy, J);
-    clock_add(u, t0, &u->t_jac);
-    return rc;
+    const size_t ny = cl_size(u->m);
+    sunindextype *cp = SUNSparseMatrix_IndexPointers(J), *ri = SUNSparseMatrix_IndexValues(J);
+    for (size_t k = 0; k <= ny; k++)
+        cp[k] = (sunindextype)u->colptr[k];
+    for (size_t e = 0; e < u->nnz; e++)
+        ri[e] = (sunindextype)u->rowind[e];
+    return jac_values(u, t, y, fy, SUNSparseMatrix_Data(J));
+}
+#endif
+
+/* Dense: the Newton matrix A = I - gamma J straight from the Jacobian's
+ * entries (CVodeSetLinSysFn). J is evaluated when CVODE finds it stale
+ * (!jok) and kept in compressed columns; A is its scaled scatter. This
+ * replaces CVODE's copy of a saved dense J and its SUNMatScaleAddI over all
+ * ny^2 entries; the entries are the same to the bit. */
+static int linsys_fn(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix A, sunbooleantype jok,
+                     sunbooleantype *jcur, sunrealtype gamma, void *data, N_Vector t1, N_Vector t2,
+                     N_Vector t3)
+{
+    (void)t1;
+    (void)t2;
+    (void)t3;
+    ud *u = data;
+    const size_t ny = cl_size(u->m);
+    *jcur = SUNFALSE;
+    if (!jok) {
+        int rc = jac_values(u, t, y, fy, u->jvals);
+        if (rc) return rc;
+        *jcur = SUNTRUE;
+    }
+    double *D = SUNDenseMatrix_Data(A);
+    memset(D, 0, ny * ny * sizeof *D);
+    for (size_t k = 0; k < ny; k++) {
+        for (size_t e = u->colptr[k]; e < u->colptr[k + 1]; e++)
+            D[k * ny + u->rowind[e]] = -gamma * u->jvals[e];
+        D[k * ny + k] += 1;
+    }
+    return 0;
 }
 
 /* Saturation events: g_j = |v_j| - uM_j changes sign where u_j = sat(v_j)
@@ -769,7 +789,14 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     }
     rc = CFII_ESOLVER;
     CK(CVodeSetLinearSolver(cv, LS, A));
-    if (o->jacobian == SCN_JAC_HYBRID) CK(CVodeSetJacFn(cv, jac_fn));
+    if (o->jacobian == SCN_JAC_HYBRID) {
+#ifdef CFII_HAVE_KLU
+        if (u.sparse)
+            CK(CVodeSetJacFn(cv, jac_fn));
+        else
+#endif
+            CK(CVodeSetLinSysFn(cv, linsys_fn));
+    }
     if (o->newton == SCN_NEWTON_PROJECTED) {
         rc = CFII_ENOMEM;
         if (!(NLS = pn_new(y, &u, ctx))) goto out;
