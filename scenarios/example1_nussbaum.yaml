@@ -65,7 +65,7 @@ time: {end: 20, step: 0.01}
 # milliseconds (|w| up to 4e6), and that amplifies local errors by about
 # 1e3: at rtol 1e-7 the e_j end 4.6e-4 away from a tight solution. The step
 # size is set by a lightly damped closed-loop mode near 770 rad/s, not by
-# the tolerance, so rtol 1e-9 takes 5 % more steps (46838 against 44764)
+# the tolerance, so rtol 1e-9 takes 4 % more steps (45249 against 43608)
 # and lands within 1.2e-5 (docs/accuracy.md, scripts/accuracy.py).
 solver: {rtol: 1e-9}
 

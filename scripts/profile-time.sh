@@ -31,15 +31,16 @@ perf report -i "$dir/perf.data" --comm cfii --no-children --sort dso,symbol --pe
 python3 - "$dir/report" "$n" "$scn" <<'PY'
 import re, sys
 parts = [
-    ("dense LU and the Newton matrix", r"SUNDlsMat_denseGETRF|SUNMatScaleAddI|SUNMatCopy|klu_|KLU"),
+    ("dense LU and the Newton matrix", r"SUNDlsMat_denseGETRF|SUNMatScaleAddI|SUNMatCopy|linsys_fn|"
+     r"klu_|KLU"),
     ("dense triangular solves", r"SUNDlsMat_denseGETRS"),
     ("expressions (muparser, and its sin, cos, pow)",
      r"\[lib\]muparser|mu::|mupEval|expr_eval|__sin|__cos|pow"),
     ("controller and closed loop (cfii's equations, tanh)",
      r"ctl_|cl_|eval_|last_|chihat|row_res|project|check_finite|tanh|expm1|exp"),
     ("the nonlinear solver and CVODE's own work", r"pn_|CVode|cv[A-Z]|N_V|Vaxpy|Vlin|VScale"),
-    ("output rows and CSV formatting", r"nf_double|to_chars|libstdc\+\+\S* 0x|out_row|on_output|"
-     r"_IO_|fwrite"),
+    ("output rows and CSV formatting (the latter in its own thread)",
+     r"nf_double|to_chars|libstdc\+\+\S* 0x|out_row|on_output|writer_|_IO_|fwrite"),
     ("start-up: loading, dynamic linking, the kernel", r"ld-linux|\[kernel|scn_|yaml|_dl_"),
 ]
 tot, share, other = 0.0, [0.0] * len(parts), {}

@@ -4,8 +4,10 @@
 # share of all executed instructions spent inside each part, inclusive of
 # what it calls. Instructions are not time (a cache miss or a division costs
 # more than an add), but the count is exact and the same on every machine.
-# The expressions' share is muparser's evaluation (mupEval) wherever it is
-# called: plant rates, regressors, references, signals.
+# The expressions' share is their evaluation (expr_eval: the memo and
+# muparser's mupEval) wherever it is called: plant rates, regressors,
+# references, signals. The CSV's rows are formatted in a thread of their
+# own; callgrind counts both threads.
 #   scripts/profile.sh [SCENARIO] [--set PATH=VALUE]...
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -44,16 +46,16 @@ parts = [
     ("    Jacobians (cl_jac)", "cl_jac"),
     ("    Newton-matrix setups (SUNLinSolSetup)", "SUNLinSolSetup"),
     ("    linear solves (SUNLinSolSolve)", "SUNLinSolSolve"),
-    ("    output rows: signals, metrics, CSV (on_output)", "on_output"),
-    ("      CSV number formatting (nf_double)", "nf_double"),
+    ("    output rows: signals, metrics (on_output)", "on_output"),
+    ("  CSV rows, in the writer thread (writer_main)", "writer_main"),
     ("  all right-hand sides (cl_rhs)", "cl_rhs"),
-    ("  expressions (mupEval)", "mupEval"),
+    ("  expressions (expr_eval, with muparser's mupEval)", "expr_eval"),
 ]
 print(f"{sys.argv[2]}: {total:,} instructions")
 for label, fn in parts:
     v = total if fn is None else inc.get(fn)
     print(f"{label:52s} {'-' if v is None else f'{100 * v / total:5.1f} %'}")
-if "mupEval" in inc and "cl_rhs" in inc:
-    print(f"expressions within the right-hand side: {100 * inc['mupEval'] / inc['cl_rhs']:.0f} % "
-          "(mupEval is also called for the output signals)")
+if "expr_eval" in inc and "cl_rhs" in inc:
+    print(f"expressions within the right-hand side: {100 * inc['expr_eval'] / inc['cl_rhs']:.0f} % "
+          "(expr_eval is also called for the output signals)")
 PY
