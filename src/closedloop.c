@@ -54,6 +54,7 @@ typedef struct col {
     char *name;
     const double *ptr; /* value, or NULL to read y[yidx] */
     size_t yidx;
+    int ctl; /* the controller's evaluation sets it (w, est, dhat) */
 } col;
 
 struct cl_model {
@@ -403,6 +404,28 @@ long cl_column_index(const cl_model *m, const char *name)
     return -1;
 }
 
+int cl_column_uses_controller(const cl_model *m, size_t c)
+{
+    return m->cols[c].ctl;
+}
+
+int cl_signals_plant(cl_model *m, double t, const double *y, double *row)
+{
+    const scn_scenario *s = m->s;
+    if (check_finite(m, t, y, 0)) return 1;
+    eval_env(m, t, y);
+    for (size_t j = 0; j < s->nsub; j++)
+        eval_sub_inputs(&m->subs[j], &m->subs[j].in);
+    for (size_t i = 0; i < s->nsignal; i++)
+        if (!m->sig_rhs[i]) *m->sig_ptr[i] = expr_eval(m->sig_order[i]);
+    for (size_t c = 0; c < m->ncol; c++) {
+        row[c] = m->cols[c].ptr ? *m->cols[c].ptr : y[m->cols[c].yidx];
+        /* Not finite: the whole evaluation names the culprit. */
+        if (!m->cols[c].ctl && !isfinite(row[c])) return cl_signals(m, t, y, row);
+    }
+    return 0;
+}
+
 int cl_signals(cl_model *m, double t, const double *y, double *row)
 {
     if (cl_rhs(m, t, y, m->scratch)) return 1;
@@ -454,10 +477,10 @@ static cfii_status bind(cl_model *m, const char *name, double *ptr, unsigned cls
     return rc;
 }
 
-static cfii_status add_col(cl_model *m, size_t *cap, const double *ptr, size_t yidx,
-                           const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+static cfii_status add_col(cl_model *m, size_t *cap, const double *ptr, size_t yidx, int ctl,
+                           const char *fmt, ...) __attribute__((format(printf, 6, 7)));
 
-static cfii_status add_col(cl_model *m, size_t *cap, const double *ptr, size_t yidx,
+static cfii_status add_col(cl_model *m, size_t *cap, const double *ptr, size_t yidx, int ctl,
                            const char *fmt, ...)
 {
     if (m->ncol == *cap) {
@@ -474,7 +497,7 @@ static cfii_status add_col(cl_model *m, size_t *cap, const double *ptr, size_t y
     va_end(ap);
     char *name = cfii_strdup(buf);
     if (!name) return CFII_ENOMEM;
-    m->cols[m->ncol++] = (col){name, ptr, yidx};
+    m->cols[m->ncol++] = (col){name, ptr, yidx, ctl};
     return CFII_OK;
 }
 
@@ -639,34 +662,34 @@ static cfii_status build_columns(cl_model *m)
     const scn_scenario *s = m->s;
     size_t cap = 0;
     cfii_status rc;
-    if ((rc = add_col(m, &cap, &m->t, 0, "t"))) return rc;
+    if ((rc = add_col(m, &cap, &m->t, 0, 0, "t"))) return rc;
     for (size_t i = 0; i < m->nx; i++)
-        if ((rc = add_col(m, &cap, &m->xv[i], 0, "%s", s->states[i].name))) return rc;
+        if ((rc = add_col(m, &cap, &m->xv[i], 0, 0, "%s", s->states[i].name))) return rc;
     for (size_t i = 0; i < s->ndist; i++)
-        if ((rc = add_col(m, &cap, &m->dv[i], 0, "%s", s->dists[i].name))) return rc;
+        if ((rc = add_col(m, &cap, &m->dv[i], 0, 0, "%s", s->dists[i].name))) return rc;
     for (size_t i = 0; i < s->nsignal; i++)
-        if ((rc = add_col(m, &cap, &m->sv[i], 0, "%s", s->signals[i].name))) return rc;
+        if ((rc = add_col(m, &cap, &m->sv[i], 0, 0, "%s", s->signals[i].name))) return rc;
     for (size_t j = 0; j < s->nsub; j++) {
         cl_subsys *b = &m->subs[j];
         const char *nm = b->sc->name;
         const ctl_layout *L = &b->ctl.L;
-        if ((rc = add_col(m, &cap, &b->yrv, 0, "%s.yr", nm))) return rc;
-        if ((rc = add_col(m, &cap, &b->x[0], 0, "%s.y", nm))) return rc;
-        if ((rc = add_col(m, &cap, &b->e, 0, "%s.e", nm))) return rc;
-        if ((rc = add_col(m, &cap, NULL, b->off + (size_t)L->v, "%s.v", nm))) return rc;
-        if ((rc = add_col(m, &cap, &m->uv[b->sc->input], 0, "%s.u", nm))) return rc;
-        if ((rc = add_col(m, &cap, &b->work.w, 0, "%s.w", nm))) return rc;
-        if ((rc = add_col(m, &cap, NULL, b->off + (size_t)L->chihat, "%s.%s", nm,
+        if ((rc = add_col(m, &cap, &b->yrv, 0, 0, "%s.yr", nm))) return rc;
+        if ((rc = add_col(m, &cap, &b->x[0], 0, 0, "%s.y", nm))) return rc;
+        if ((rc = add_col(m, &cap, &b->e, 0, 0, "%s.e", nm))) return rc;
+        if ((rc = add_col(m, &cap, NULL, b->off + (size_t)L->v, 0, "%s.v", nm))) return rc;
+        if ((rc = add_col(m, &cap, &m->uv[b->sc->input], 0, 0, "%s.u", nm))) return rc;
+        if ((rc = add_col(m, &cap, &b->work.w, 0, 1, "%s.w", nm))) return rc;
+        if ((rc = add_col(m, &cap, NULL, b->off + (size_t)L->chihat, 0, "%s.%s", nm,
                           b->ctl.last_step == CTL_NUSSBAUM ? "nussbaum_X" : "chihat")))
             return rc;
         for (int i = 0; i < b->ctl.n; i++)
             for (int k = 0; k < b->ctl.ch[i].q; k++)
-                if ((rc = add_col(m, &cap, &b->work.est[b->ctl.qoff[i] + k], 0, "%s.est%d_%d", nm,
-                                  i + 1, k + 1)))
+                if ((rc = add_col(m, &cap, &b->work.est[b->ctl.qoff[i] + k], 0, 1, "%s.est%d_%d",
+                                  nm, i + 1, k + 1)))
                     return rc;
         for (int i = 0; i < b->ctl.n; i++)
             if (b->ctl.ch[i].r &&
-                (rc = add_col(m, &cap, &b->work.dhat[i], 0, "%s.dhat%d", nm, i + 1)))
+                (rc = add_col(m, &cap, &b->work.dhat[i], 0, 1, "%s.dhat%d", nm, i + 1)))
                 return rc;
     }
     return CFII_OK;

@@ -75,6 +75,7 @@ struct out_run {
     char *fbuf;
     writer *w; /* NULL: no CSV */
     int fill;  /* the block out_row fills */
+    int plant; /* no CSV and no bound on a controller column: cl_signals_plant */
 };
 
 /* Formats one block's rows into the CSV; returns 0 or an errno. */
@@ -268,6 +269,12 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
             fprintf(r->f, "%s%s", k ? "," : "", cl_column_name(m, r->sel[k]));
         fputc('\n', r->f);
         if ((rc = writer_start(r, msg))) goto out;
+    } else {
+        /* The metrics need e, u and v only; the bounds their columns. */
+        r->plant = 1;
+        for (size_t i = 0; i < s->nexpect; i++)
+            if (r->expect_col[i] >= 0 && cl_column_uses_controller(m, (size_t)r->expect_col[i]))
+                r->plant = 0;
     }
     *out = r;
     r = NULL;
@@ -281,7 +288,7 @@ cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg)
 {
     out_run *r = ud;
     const scn_scenario *s = r->s;
-    if (cl_signals(r->m, t, y, r->row)) {
+    if (r->plant ? cl_signals_plant(r->m, t, y, r->row) : cl_signals(r->m, t, y, r->row)) {
         char bad[512];
         cl_bad(r->m, bad, sizeof bad);
         cfii_msgf(msg, "a signal is not finite at t = %.9g: %s", t, bad);

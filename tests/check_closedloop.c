@@ -228,6 +228,64 @@ START_TEST(grouped_jacobian_equals_column_by_column)
 }
 END_TEST
 
+/* The rows of a run without a CSV (cl_signals_plant) against the full
+ * evaluation, at random states: every column the controller does not set
+ * must be the same to the bit. */
+static void plant_rows_at(const char *path, char *const *sets, size_t nsets, unsigned seed)
+{
+    scn_scenario *s = NULL;
+    cl_model *m = NULL;
+    cfii_msg msg;
+    ck_assert_msg(scn_load(path, sets, nsets, &s, &msg) == CFII_OK, "%s", msg.text);
+    ck_assert_msg(cl_build(s, &m, &msg) == CFII_OK, "%s", msg.text);
+    size_t n = cl_size(m), nc = cl_ncolumns(m), nctl = 0;
+    double *y = calloc(n, sizeof *y), *st = calloc(n, sizeof *st);
+    double *full = calloc(nc, sizeof *full), *part = calloc(nc, sizeof *part);
+    ck_assert_int_eq(cl_initial(m, y, &msg), CFII_OK);
+    srand(seed);
+    for (int trial = 0; trial < 5; trial++) {
+        for (size_t i = 0; i < n; i++)
+            st[i] = y[i] * (1 + 0.2 * (rand() / (double)RAND_MAX - 0.5)) +
+                    0.05 * (rand() / (double)RAND_MAX - 0.5);
+        const double t = 0.7 * trial;
+        ck_assert_int_eq(cl_signals(m, t, st, full), 0);
+        for (size_t c = 0; c < nc; c++)
+            part[c] = NAN;
+        /* A different state in between, so that nothing is left over. */
+        ck_assert_int_eq(cl_signals(m, t + 1, y, part), 0);
+        for (size_t c = 0; c < nc; c++)
+            part[c] = NAN;
+        ck_assert_int_eq(cl_signals_plant(m, t, st, part), 0);
+        for (size_t c = 0; c < nc; c++) {
+            if (cl_column_uses_controller(m, c)) {
+                nctl += trial == 0;
+                continue;
+            }
+            ck_assert_msg(!memcmp(&full[c], &part[c], sizeof *full),
+                          "%s: column %s: %.17g from the full evaluation, %.17g without the "
+                          "controller",
+                          path, cl_column_name(m, c), full[c], part[c]);
+        }
+    }
+    ck_assert_uint_gt(nctl, 0);
+    ck_assert_uint_lt(nctl, nc);
+    free(y), free(st), free(full), free(part);
+    cl_free(m);
+    scn_free(s);
+}
+
+START_TEST(plant_rows_equal_full_rows)
+{
+    char *nuss[] = {"controller.last_step=nussbaum", "controller.adaptation=lyapunov"};
+    char *sig[] = {"signals.probe=3*x1 + u", "signals.probe2=probe - u"};
+    plant_rows_at(src_path("scenarios/example1.yaml"), NULL, 0, 21);
+    plant_rows_at(src_path("scenarios/example1.yaml"), nuss, 2, 22);
+    plant_rows_at(src_path("scenarios/example2_usv.yaml"), NULL, 0, 23);
+    plant_rows_at(src_path("tests/data/mimo3.yaml"), NULL, 0, 24);
+    plant_rows_at(src_path("tests/data/minimal.yaml"), sig, 2, 25);
+}
+END_TEST
+
 /* Signals only the output uses are left out of the right-hand side and
  * evaluated for each output row, after the rest: their columns must still be
  * their expressions, also when one uses another, and a signal that a rate
@@ -321,6 +379,7 @@ int main(void)
     tcase_add_test(tc, jacobian_matches_difference_quotients);
     tcase_add_test(tc, grouped_jacobian_equals_column_by_column);
     tcase_add_test(tc, output_only_signals_are_evaluated_for_the_rows);
+    tcase_add_test(tc, plant_rows_equal_full_rows);
     tcase_add_test(tc, any_orders_and_sizes);
     tcase_add_test(tc, non_finite_rate_is_reported);
     suite_add_tcase(s, tc);

@@ -71,6 +71,14 @@ long cl_column_index(const cl_model *m, const char *name);
 /* Evaluates every signal at (t, y) into row (cl_ncolumns values). Returns like cl_rhs. */
 int cl_signals(cl_model *m, double t, const double *y, double *row);
 
+/* 1 when column c is set by the controller's evaluation (S.w, S.est*, S.dhat*). */
+int cl_column_uses_controller(const cl_model *m, size_t c);
+
+/* cl_signals without the controller and the rates: the columns for which
+ * cl_column_uses_controller is 0 get the values cl_signals gives them, the
+ * others keep what they had. For runs that write no CSV (a sweep's). */
+int cl_signals_plant(cl_model *m, double t, const double *y, double *row);
+
 /* Per subsystem: its name, saturation limit, and the columns of e, v and u. */
 typedef struct cl_subinfo {
     const char *name;
