@@ -157,9 +157,12 @@ static cfii_status writer_start(out_run *r, cfii_msg *msg)
     pthread_mutex_init(&w->mu, NULL);
     pthread_cond_init(&w->ready, NULL);
     pthread_cond_init(&w->freed, NULL);
-    /* The writer takes no signals: SIGINT and SIGTERM stay the run's. */
+    /* SIGINT and SIGTERM, which stop a run after its current row, stay the
+     * run's thread's; a SIGPIPE of the writer's ends the process as before. */
     sigset_t all, old;
-    sigfillset(&all);
+    sigemptyset(&all);
+    sigaddset(&all, SIGINT);
+    sigaddset(&all, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &all, &old);
     const int e = pthread_create(&w->thread, NULL, writer_main, w);
     pthread_sigmask(SIG_SETMASK, &old, NULL);

@@ -59,6 +59,11 @@ expect 3 "bad --set value" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/x
 [ -e "$dir/x.csv" ] || [ -e "$dir/x.csv.partial" ] && bad "output written for an invalid scenario" || ok
 expect 5 "missing file" "$cfii" run "$dir/none.yaml" -o "$dir/none.csv"
 expect 5 "unwritable output" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/no/such/dir/x.csv"
+# A reader that stops early: cfii ends by SIGPIPE, silently, like any filter
+# (or, where the environment ignores SIGPIPE, with exit 5 and the error).
+"$cfii" run "$src/scenarios/example1.yaml" -q -o - 2>"$dir/err" | head -n 1 >/dev/null
+rc=${PIPESTATUS[0]}
+if { [ "$rc" = 141 ] && [ ! -s "$dir/err" ]; } || { [ "$rc" = 5 ] && grep -q "Broken pipe" "$dir/err"; }; then ok; else bad "early reader: exit $rc, $(cat "$dir/err")"; fi
 if [ -c /dev/full ]; then
     # A write that fails part-way (the CSV's rows go through a writer thread).
     expect 5 "full device" "$cfii" run "$src/scenarios/example1.yaml" -o /dev/full -q
