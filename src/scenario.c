@@ -41,6 +41,8 @@
 #define DEF_PSIBIG 0.01
 #define DEF_VARTHETA 0.01
 
+#define NULLKEYS 32
+
 typedef struct rd {
     yaml_document_t doc;
     int have_doc;
@@ -50,6 +52,10 @@ typedef struct rd {
     int *set_of; /* per node id (1-based): 1 + override index, or 0 */
     int nset_of;
     expr_symtab *pst; /* parameters, for numbers written as expressions */
+    /* The keys that get_map found with a null value, the newest NULLKEYS:
+     * where a required one is pointed at (no_value). */
+    yaml_node_t *nullkey[NULLKEYS];
+    int nnull;
 } rd;
 
 /* A gain given as a scalar or as a list (k and c: one value per step). */
@@ -184,6 +190,22 @@ static void join_keys(const char *const *keys, char *buf, size_t size)
         off += (size_t)snprintf(buf + off, size - off, "%s%s", i ? ", " : "", keys[i]);
 }
 
+/* A required value that is missing: given as null (`W:` or `W: ~`), or a
+ * node the caller did not find. what ends with the key's name ("W",
+ * "time.end", "output.columns item"); the message points at that key when
+ * get_map saw it without a value. */
+static cfii_status no_value(rd *r, const char *what)
+{
+    const char *dot = strrchr(what, '.'), *key = dot ? dot + 1 : what;
+    const size_t klen = strcspn(key, " ");
+    for (int i = r->nnull - 1; i >= 0 && i >= r->nnull - NULLKEYS; i--) {
+        yaml_node_t *k = r->nullkey[i % NULLKEYS];
+        if (strlen(scalar(k)) == klen && !strncmp(scalar(k), key, klen))
+            return err(r, k, "%s needs a value", what);
+    }
+    return err(r, NULL, "%s needs a value", what);
+}
+
 /* Reads a mapping with a fixed set of keys: vals[i] receives the value node of
  * keys[i] (NULL when absent or null); unknown and duplicated keys are errors. */
 static cfii_status get_map(rd *r, yaml_node_t *n, const char *what, const char *const *keys,
@@ -195,6 +217,7 @@ static cfii_status get_map(rd *r, yaml_node_t *n, const char *what, const char *
     yaml_node_t *knodes[64] = {0};
     for (size_t i = 0; i < nk; i++)
         vals[i] = NULL;
+    if (!n) return no_value(r, what);
     if (n->type != YAML_MAPPING_NODE)
         return err(r, n, "%s must be a mapping, not %s", what, type_name(n));
     for (yaml_node_pair_t *p = n->data.mapping.pairs.start; p < n->data.mapping.pairs.top; p++) {
@@ -215,6 +238,7 @@ static cfii_status get_map(rd *r, yaml_node_t *n, const char *what, const char *
         }
         knodes[i] = k;
         vals[i] = is_null(v) ? NULL : v;
+        if (!vals[i]) r->nullkey[r->nnull++ % NULLKEYS] = k;
     }
     return CFII_OK;
 }
@@ -266,6 +290,7 @@ static cfii_status check_named_map(rd *r, yaml_node_t *n, const char *what)
 
 static cfii_status get_str(rd *r, yaml_node_t *n, const char *what, char **out)
 {
+    if (!n) return no_value(r, what);
     if (n->type != YAML_SCALAR_NODE)
         return err(r, n, "%s must be a scalar, not %s", what, type_name(n));
     char *s = cfii_strdup(scalar(n));
@@ -276,6 +301,7 @@ static cfii_status get_str(rd *r, yaml_node_t *n, const char *what, char **out)
 
 static cfii_status get_expr(rd *r, yaml_node_t *n, const char *what, scn_expr *out)
 {
+    if (!n) return no_value(r, what);
     if (n->type != YAML_SCALAR_NODE)
         return err(r, n, "%s must be an expression (a scalar), not %s", what, type_name(n));
     if (!*scalar(n)) return err(r, n, "%s: empty expression", what);
@@ -289,6 +315,7 @@ static cfii_status get_expr(rd *r, yaml_node_t *n, const char *what, scn_expr *o
 /* A number, or an expression of the parameters evaluated now. */
 static cfii_status get_num(rd *r, yaml_node_t *n, const char *what, double *out)
 {
+    if (!n) return no_value(r, what);
     if (n->type != YAML_SCALAR_NODE)
         return err(r, n, "%s must be a number, not %s", what, type_name(n));
     const char *v = scalar(n);
@@ -335,6 +362,7 @@ static cfii_status get_long(rd *r, yaml_node_t *n, const char *what, long lo, lo
 /* Requires a sequence; *len receives its length. */
 static cfii_status get_seq(rd *r, yaml_node_t *n, const char *what, size_t *len)
 {
+    if (!n) return no_value(r, what);
     if (n->type != YAML_SEQUENCE_NODE)
         return err(r, n, "%s must be a list, not %s", what, type_name(n));
     *len = seq_len(n);
@@ -424,6 +452,7 @@ static cfii_status get_exprlist(rd *r, yaml_node_t *n, const char *what, int *le
 static cfii_status get_choice(rd *r, yaml_node_t *n, const char *what, const char *const *names,
                               int *out)
 {
+    if (!n) return no_value(r, what);
     if (n->type != YAML_SCALAR_NODE)
         return err(r, n, "%s must be one of its names, not %s", what, type_name(n));
     for (int i = 0; names[i]; i++)
