@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Every value of the shipped scenarios given as null, one at a time (`key:`
-# with nothing after it, the way a value gets lost in an edit): cfii check
-# must accept the file or reject it with exit 3 and a message, never crash
-# (a null W of a disturbance used to). The fuzzer found that one; this
-# walks all of them.
+# Every value of the shipped scenarios, one at a time, given as null (`key:`
+# with nothing after it, the way a value gets lost in an edit) and replaced
+# by a value of each other kind (a list, a mapping, a quoted string): cfii
+# check must accept the file or reject it with exit 3 and a message, never
+# crash (a null W of a disturbance used to; the fuzzer found that one, this
+# walks all of them).
 set -u
 . "$(dirname "$0")/lib.sh"
 start_test "$@"
@@ -11,8 +12,12 @@ python3 - "$cfii" "$src" "$dir" <<'PY'
 import re, subprocess, sys
 cfii, src, d = sys.argv[1:4]
 
+REPLACEMENTS = ["", "[1, 2]", "{a: 1}", "'text'"]
+
+
 def variants(line):
-    """Each value on the line removed: a scalar up to , } or #, or a [...] list."""
+    """Each value on the line (a scalar up to , } or #, or a [...] list)
+    replaced by each of REPLACEMENTS."""
     for m in re.finditer(r"(\w+):\s*", line):
         j = m.end()
         if j >= len(line) or line[j] in "{#":
@@ -28,7 +33,8 @@ def variants(line):
         else:
             while k < len(line) and line[k] not in ",}#":
                 k += 1
-        yield m.group(1), line[:j] + line[k:]
+        for rp in REPLACEMENTS:
+            yield f"{m.group(1)} = {rp or 'null'}", line[:j] + rp + line[k:]
 
 n = bad = 0
 for scn in ["scenarios/example1.yaml", "scenarios/example1_nussbaum.yaml",
@@ -40,7 +46,7 @@ for scn in ["scenarios/example1.yaml", "scenarios/example1_nussbaum.yaml",
             continue
         for key, new in variants(line):
             mod = lines[:i] + [new] + lines[i + 1:]
-            path = f"{d}/null.yaml"
+            path = f"{d}/value.yaml"
             open(path, "w").write("\n".join(mod))
             r = subprocess.run([cfii, "check", path], capture_output=True, text=True)
             n += 1
@@ -49,11 +55,11 @@ for scn in ["scenarios/example1.yaml", "scenarios/example1_nussbaum.yaml",
             if not ok:
                 bad += 1
                 if bad <= 5:
-                    print(f"FAIL: {scn}:{i + 1}: {key} without a value: exit {r.returncode}: "
+                    print(f"FAIL: {scn}:{i + 1}: {key}: exit {r.returncode}: "
                           f"{r.stderr.strip()[-300:]}")
-print(f"{n} null values tried, {bad} crashed or failed without a message")
-sys.exit(1 if bad or n < 100 else 0)
+print(f"{n} changed values tried, {bad} crashed or failed without a message")
+sys.exit(1 if bad or n < 1000 else 0)
 PY
 rc=$?
-[ "$rc" = 0 ] && ok || bad "null values"
+[ "$rc" = 0 ] && ok || bad "changed values"
 finish
