@@ -94,11 +94,9 @@ END_TEST
  * at random states, where the sliding layer is wide enough for differences. */
 static void jacobian_at(const char *path, char *const *sets, size_t nsets, unsigned seed)
 {
-    scn_scenario *s = NULL;
-    cl_model *m = NULL;
+    scn_scenario *s;
+    cl_model *m = build_model(path, sets, nsets, &s);
     cfii_msg msg;
-    ck_assert_int_eq(scn_load(path, sets, nsets, &s, &msg), CFII_OK);
-    ck_assert_int_eq(cl_build(s, &m, &msg), CFII_OK);
     size_t n = cl_size(m);
     double *y = calloc(n, sizeof *y), *fy = calloc(n, sizeof *fy), *ewt = calloc(n, sizeof *ewt);
     double *J = calloc(n * n, sizeof *J), *tmp = calloc(3 * n, sizeof *tmp);
@@ -110,9 +108,7 @@ static void jacobian_at(const char *path, char *const *sets, size_t nsets, unsig
     ck_assert_int_eq(cl_initial(m, y, &msg), CFII_OK);
     srand(seed);
     for (int trial = 0; trial < 5; trial++) {
-        for (size_t i = 0; i < n; i++)
-            yp[i] = y[i] * (1 + 0.2 * (rand() / (double)RAND_MAX - 0.5)) +
-                    0.05 * (rand() / (double)RAND_MAX - 0.5);
+        random_state_near(y, yp, n);
         double t = 0.3 * trial;
         ck_assert_int_eq(cl_rhs(m, t, yp, fy), 0);
         for (size_t i = 0; i < n; i++)
@@ -165,11 +161,9 @@ static void jacobian_at(const char *path, char *const *sets, size_t nsets, unsig
  * missed dependency shows as a difference. Returns the number of groups. */
 static size_t grouping_at(const char *path, char *const *sets, size_t nsets, unsigned seed)
 {
-    scn_scenario *s = NULL;
-    cl_model *m = NULL;
+    scn_scenario *s;
+    cl_model *m = build_model(path, sets, nsets, &s);
     cfii_msg msg;
-    ck_assert_msg(scn_load(path, sets, nsets, &s, &msg) == CFII_OK, "%s", msg.text);
-    ck_assert_msg(cl_build(s, &m, &msg) == CFII_OK, "%s", msg.text);
     size_t n = cl_size(m), nnz, ng;
     const size_t *cp, *ri;
     cl_jac_pattern(m, &nnz, &cp, &ri, &ng);
@@ -182,10 +176,7 @@ static size_t grouping_at(const char *path, char *const *sets, size_t nsets, uns
     for (int pass = 0; pass < 2; pass++) {
         for (int trial = 0; trial < 5; trial++) {
             double *st = yt + (size_t)trial * n;
-            if (pass == 0)
-                for (size_t i = 0; i < n; i++)
-                    st[i] = y[i] * (1 + 0.2 * (rand() / (double)RAND_MAX - 0.5)) +
-                            0.05 * (rand() / (double)RAND_MAX - 0.5);
+            if (pass == 0) random_state_near(y, st, n);
             memcpy(yp, st, n * sizeof *yp);
             double t = 0.3 * trial;
             ck_assert_int_eq(cl_rhs(m, t, yp, fy), 0);
@@ -233,20 +224,16 @@ END_TEST
  * must be the same to the bit. */
 static void plant_rows_at(const char *path, char *const *sets, size_t nsets, unsigned seed)
 {
-    scn_scenario *s = NULL;
-    cl_model *m = NULL;
+    scn_scenario *s;
+    cl_model *m = build_model(path, sets, nsets, &s);
     cfii_msg msg;
-    ck_assert_msg(scn_load(path, sets, nsets, &s, &msg) == CFII_OK, "%s", msg.text);
-    ck_assert_msg(cl_build(s, &m, &msg) == CFII_OK, "%s", msg.text);
     size_t n = cl_size(m), nc = cl_ncolumns(m), nctl = 0;
     double *y = calloc(n, sizeof *y), *st = calloc(n, sizeof *st);
     double *full = calloc(nc, sizeof *full), *part = calloc(nc, sizeof *part);
     ck_assert_int_eq(cl_initial(m, y, &msg), CFII_OK);
     srand(seed);
     for (int trial = 0; trial < 5; trial++) {
-        for (size_t i = 0; i < n; i++)
-            st[i] = y[i] * (1 + 0.2 * (rand() / (double)RAND_MAX - 0.5)) +
-                    0.05 * (rand() / (double)RAND_MAX - 0.5);
+        random_state_near(y, st, n);
         const double t = 0.7 * trial;
         ck_assert_int_eq(cl_signals(m, t, st, full), 0);
         for (size_t c = 0; c < nc; c++)

@@ -16,6 +16,23 @@ const char *src_path(const char *rel)
     return buf[k];
 }
 
+cl_model *build_model(const char *path, char *const *sets, size_t nsets, scn_scenario **s)
+{
+    cl_model *m = NULL;
+    cfii_msg msg;
+    *s = NULL;
+    ck_assert_msg(scn_load(path, sets, nsets, s, &msg) == CFII_OK, "%s", msg.text);
+    ck_assert_msg(cl_build(*s, &m, &msg) == CFII_OK, "%s", msg.text);
+    return m;
+}
+
+void random_state_near(const double *y, double *out, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        out[i] = y[i] * (1 + 0.2 * (rand() / (double)RAND_MAX - 0.5)) +
+                 0.05 * (rand() / (double)RAND_MAX - 0.5);
+}
+
 typedef struct collect {
     cl_model *m;
     run_result *r;

@@ -35,6 +35,14 @@ double run_at(const run_result *r, size_t row, long col);
 struct Suite;
 int run_suite(struct Suite *s);
 
+/* Loads a scenario with overrides and builds its closed loop, asserting
+ * both; *s receives the scenario (scn_free it after cl_free). */
+cl_model *build_model(const char *path, char *const *sets, size_t nsets, scn_scenario **s);
+
+/* A random state near y (rand()): each entry scaled by 1 +- 10 % and moved
+ * by +- 0.025. */
+void random_state_near(const double *y, double *out, size_t n);
+
 /* Largest |column| over rows with t in [t0, t1]. */
 double run_max_abs(const run_result *r, const char *name, double t0, double t1);
 
