@@ -409,31 +409,33 @@ int cl_column_uses_controller(const cl_model *m, size_t c)
     return m->cols[c].ctl;
 }
 
-int cl_signals_plant(cl_model *m, double t, const double *y, double *row)
+/* After an evaluation at y: the signals only the output uses, in
+ * dependency order after the rest, then every column into row. */
+static void fill_row(cl_model *m, const double *y, double *row)
 {
-    const scn_scenario *s = m->s;
-    if (check_finite(m, t, y, 0)) return 1;
-    eval_env(m, t, y);
-    for (size_t j = 0; j < s->nsub; j++)
-        eval_sub_inputs(&m->subs[j], &m->subs[j].in);
-    for (size_t i = 0; i < s->nsignal; i++)
+    for (size_t i = 0; i < m->s->nsignal; i++)
         if (!m->sig_rhs[i]) *m->sig_ptr[i] = expr_eval(m->sig_order[i]);
-    for (size_t c = 0; c < m->ncol; c++) {
+    for (size_t c = 0; c < m->ncol; c++)
         row[c] = m->cols[c].ptr ? *m->cols[c].ptr : y[m->cols[c].yidx];
-        /* Not finite: the whole evaluation names the culprit. */
-        if (!m->cols[c].ctl && !isfinite(row[c])) return cl_signals(m, t, y, row);
-    }
-    return 0;
 }
 
 int cl_signals(cl_model *m, double t, const double *y, double *row)
 {
     if (cl_rhs(m, t, y, m->scratch)) return 1;
-    /* The signals only the output uses, in dependency order after the rest. */
-    for (size_t i = 0; i < m->s->nsignal; i++)
-        if (!m->sig_rhs[i]) *m->sig_ptr[i] = expr_eval(m->sig_order[i]);
+    fill_row(m, y, row);
+    return 0;
+}
+
+int cl_signals_plant(cl_model *m, double t, const double *y, double *row)
+{
+    if (check_finite(m, t, y, 0)) return 1;
+    eval_env(m, t, y);
+    for (size_t j = 0; j < m->s->nsub; j++)
+        eval_sub_inputs(&m->subs[j], &m->subs[j].in);
+    fill_row(m, y, row);
+    /* Not finite: the whole evaluation names the culprit. */
     for (size_t c = 0; c < m->ncol; c++)
-        row[c] = m->cols[c].ptr ? *m->cols[c].ptr : y[m->cols[c].yidx];
+        if (!m->cols[c].ctl && !isfinite(row[c])) return cl_signals(m, t, y, row);
     return 0;
 }
 

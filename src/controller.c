@@ -136,6 +136,13 @@ static void chihat_rate(const ctl_sub *s, double z, double wbar, double *a, doub
     }
 }
 
+/* wbar of the last step from z = z_{n+1}, chi = g'(v) and v, with the part
+ * that does not depend on v (w->wbar_rest). */
+static double last_wbar(const ctl_sub *s, const ctl_work *w, double z, double chi, double v)
+{
+    return s->k_last * z - chi * s->h * v + w->wbar_rest;
+}
+
 /* w of the last step from z = z_{n+1}, wbar and the chihat slot. */
 static double last_w(const ctl_sub *s, double z, double wbar, double chihat)
 {
@@ -250,7 +257,7 @@ void ctl_rhs_last(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double 
     /* 6. last step (39) or Nussbaum, and the actuator filter (5). */
     const double z = w->z[n];
     w->wbar_rest = -w->afd[n - 1] + s->epsp[n + 1] * s->c[n] * xi[0];
-    w->wbar = s->k_last * z - w->chi * s->h * v + w->wbar_rest;
+    w->wbar = last_wbar(s, w, z, w->chi, v);
     w->w = last_w(s, z, w->wbar, chihat);
     double ca, cb;
     chihat_rate(s, z, w->wbar, &ca, &cb);
@@ -299,7 +306,7 @@ static double last_terms(const ctl_sub *s, const ctl_work *w, double v, double *
 {
     double chi, g = ctl_g(s->uM, v, &chi);
     double z = g + w->z_rest;
-    *wbar = s->k_last * z - chi * s->h * v + w->wbar_rest;
+    *wbar = last_wbar(s, w, z, chi, v);
     return z;
 }
 

@@ -1,6 +1,6 @@
 /*
  * error.c: status names, message formatting, the warning list, and where an
- * output file is written (cfii_output_path).
+ * output file is written (cfii_output_names).
  */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include "cfii/error.h"
@@ -74,11 +74,11 @@ char *cfii_join(const char *a, const char *sep, const char *b)
     return r;
 }
 
-char *cfii_output_path(const char *path, int *in_place)
+/* The file an output named path goes to (cfii_output_names), or NULL. */
+static char *output_target(const char *path, int in_place)
 {
-    struct stat st, lst;
-    *in_place = stat(path, &st) == 0 && !S_ISREG(st.st_mode);
-    if (!*in_place && lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode)) {
+    struct stat lst;
+    if (!in_place && lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode)) {
         char *target = realpath(path, NULL), name[4096];
         if (target) return target;
         /* A link to a file yet to be written: the name it holds, from the
@@ -97,6 +97,22 @@ char *cfii_output_path(const char *path, int *in_place)
         }
     }
     return cfii_strdup(path);
+}
+
+cfii_status cfii_output_names(const char *path, char **final, char **partial, int *in_place)
+{
+    struct stat st;
+    const int direct = stat(path, &st) == 0 && !S_ISREG(st.st_mode);
+    char *f = output_target(path, direct),
+         *p = f ? cfii_join(f, "", direct ? "" : ".partial") : NULL;
+    if (!p) {
+        free(f);
+        return CFII_ENOMEM;
+    }
+    *final = f;
+    *partial = p;
+    *in_place = direct;
+    return CFII_OK;
 }
 
 double cfii_now(void)

@@ -491,6 +491,20 @@ static int direct_initialize(SUNLinearSolver ls)
     return SUNLS_SUCCESS;
 }
 
+/* The operations of a direct solver: the common three and its own four. */
+static void direct_ops(SUNLinearSolver ls, int (*setup)(SUNLinearSolver, SUNMatrix),
+                       int (*solve)(SUNLinearSolver, SUNMatrix, N_Vector, N_Vector, sunrealtype),
+                       sunindextype (*lastflag)(SUNLinearSolver), int (*freefn)(SUNLinearSolver))
+{
+    ls->ops->gettype = direct_gettype;
+    ls->ops->getid = direct_getid;
+    ls->ops->initialize = direct_initialize;
+    ls->ops->setup = setup;
+    ls->ops->solve = solve;
+    ls->ops->lastflag = lastflag;
+    ls->ops->free = freefn;
+}
+
 /* ---------------------------------------- LAPACK as CVODE's linear solver */
 
 /* A SUNLinearSolver over LAPACK's dgetrf/dgetrs (the one cfii is linked
@@ -549,13 +563,7 @@ static SUNLinearSolver lap_new(int n, SUNContext ctx)
         return NULL;
     }
     l->n = n;
-    ls->ops->gettype = direct_gettype;
-    ls->ops->getid = direct_getid;
-    ls->ops->initialize = direct_initialize;
-    ls->ops->setup = lap_setup;
-    ls->ops->solve = lap_solve;
-    ls->ops->lastflag = lap_lastflag;
-    ls->ops->free = lap_free;
+    direct_ops(ls, lap_setup, lap_solve, lap_lastflag, lap_free);
     return ls;
 }
 
@@ -640,13 +648,7 @@ static SUNLinearSolver klu_new(SUNContext ctx)
         return NULL;
     }
     klu_l_defaults(&k->common);
-    ls->ops->gettype = direct_gettype;
-    ls->ops->getid = direct_getid;
-    ls->ops->initialize = direct_initialize;
-    ls->ops->setup = klu_setup;
-    ls->ops->solve = klu_solve_fn;
-    ls->ops->lastflag = klu_lastflag;
-    ls->ops->free = klu_free_fn;
+    direct_ops(ls, klu_setup, klu_solve_fn, klu_lastflag, klu_free_fn);
     return ls;
 }
 #endif
@@ -668,12 +670,6 @@ static scn_linsol pick_linsol(const scn_solver *o, size_t ny, size_t nnz)
     (void)nnz;
 #endif
     return SCN_LS_DENSE;
-}
-
-const char *integ_linsol_name(scn_linsol ls)
-{
-    static const char *const names[] = {"auto", "dense", "klu", "lapack"};
-    return names[ls];
 }
 
 const char *integ_sundials_version(void)

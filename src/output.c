@@ -78,6 +78,12 @@ struct out_run {
     int plant; /* no CSV and no bound on a controller column: cl_signals_plant */
 };
 
+/* The CSV's name in messages: the file it is being written to, or stdout. */
+static const char *csv_label(const out_run *r)
+{
+    return r->partial_name ? r->partial_name : "stdout";
+}
+
 /* Formats one block's rows into the CSV; returns 0 or an errno. */
 static int write_block(writer *w, const double *v, size_t nrows)
 {
@@ -257,11 +263,10 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
         r->f = stdout;
         r->to_stdout = 1;
     } else if (csv_path) {
-        if (!(r->final_name = cfii_output_path(csv_path, &r->in_place))) goto out;
-        if (!(r->partial_name = cfii_join(r->final_name, "", r->in_place ? "" : ".partial")))
+        if ((rc = cfii_output_names(csv_path, &r->final_name, &r->partial_name, &r->in_place)))
             goto out;
         if (!(r->f = fopen(r->partial_name, "w"))) {
-            cfii_msgf(msg, "cannot write %s: %s", r->partial_name, strerror(errno));
+            cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(errno));
             rc = CFII_EIO;
             goto out;
         }
@@ -305,8 +310,7 @@ cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg)
             dst[k] = row[r->sel[k]];
         int e;
         if (++w->nrows[r->fill] == CHUNK_ROWS && (e = writer_push(r))) {
-            cfii_msgf(msg, "cannot write %s: %s", r->partial_name ? r->partial_name : "stdout",
-                      strerror(e));
+            cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(e));
             return CFII_EIO;
         }
     }
@@ -380,21 +384,20 @@ cfii_status out_close(out_run *r, out_end how, cfii_msg *msg)
     if (!r->f) return CFII_OK;
     const int e = writer_stop(r);
     if (e && how == OUT_COMMIT) {
-        cfii_msgf(msg, "cannot write %s: %s", r->partial_name ? r->partial_name : "stdout",
-                  strerror(e));
+        cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(e));
         how = OUT_DISCARD;
         rc = CFII_EIO;
     }
     if (r->to_stdout) {
         if (fflush(stdout)) {
-            cfii_msgf(msg, "cannot write stdout: %s", strerror(errno));
+            cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(errno));
             rc = CFII_EIO;
         }
         r->f = NULL;
         return rc;
     }
     if (fclose(r->f) && how == OUT_COMMIT) {
-        cfii_msgf(msg, "cannot write %s: %s", r->partial_name, strerror(errno));
+        cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(errno));
         how = OUT_DISCARD;
         rc = CFII_EIO;
     }
@@ -476,12 +479,8 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
 {
     const scn_scenario *s = r->s;
     int in_place;
-    char *final = cfii_output_path(path, &in_place);
-    char *tmp = final ? cfii_join(final, "", in_place ? "" : ".partial") : NULL;
-    if (!tmp) {
-        free(final);
-        return CFII_ENOMEM;
-    }
+    char *final, *tmp;
+    if (cfii_output_names(path, &final, &tmp, &in_place)) return CFII_ENOMEM;
     FILE *f = fopen(tmp, "w");
     if (!f) {
         cfii_msgf(msg, "cannot write %s: %s", tmp, strerror(errno));
@@ -552,7 +551,7 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
     fprintf(f,
             ", \"linear_solver\": \"%s\", \"jacobian_nonzeros\": %ld, "
             "\"jacobian_groups\": %ld, \"restarts\": %ld",
-            integ_linsol_name(st->linear_solver), st->jac_nnz, st->jac_groups, st->restarts);
+            scn_linsol_name(st->linear_solver), st->jac_nnz, st->jac_groups, st->restarts);
     json_kv(f, ", ", "rtol", s->solver.rtol);
     json_kv(f, ", ", "atol", s->solver.atol);
     json_kv(f, ", ", "time_total", st->time_total);

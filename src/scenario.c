@@ -43,6 +43,9 @@
 
 #define NULLKEYS 32
 
+/* solver.linear_solver's names, in scn_linsol's order. */
+static const char *const linsols[] = {"auto", "dense", "klu", "lapack", NULL};
+
 typedef struct rd {
     yaml_document_t doc;
     int have_doc;
@@ -95,6 +98,11 @@ static scn_loc loc_of(rd *r, yaml_node_t *n)
     l.line = (int)n->start_mark.line + 1;
     l.col = (int)n->start_mark.column + 1;
     return l;
+}
+
+const char *scn_linsol_name(scn_linsol ls)
+{
+    return linsols[ls];
 }
 
 void scn_where(const scn_scenario *s, scn_loc loc, char *buf, size_t size)
@@ -1238,7 +1246,6 @@ static cfii_status read_solver(rd *r, yaml_node_t *n)
                                        NULL};
     static const char *const jacs[] = {"hybrid", "dq", NULL};
     static const char *const newtons[] = {"projected", "stock", NULL};
-    static const char *const linsols[] = {"auto", "dense", "klu", "lapack", NULL};
     static const char *const tf[] = {"false", "true", NULL};
     scn_solver *o = &r->s->solver;
     yaml_node_t *vals[16];

@@ -50,12 +50,13 @@ char *cfii_strdup(const char *s);
 /* a + sep + b as a new string, or NULL. */
 char *cfii_join(const char *a, const char *sep, const char *b);
 
-/* Where an output named path is written: a new string, the path itself or,
- * for a symbolic link to a regular file, the file it names (the link stays).
- * *in_place is 1 when that is not a regular file (a device such as
- * /dev/null or /dev/stdout, a FIFO): it is written directly, never through
- * a temporary name and a rename, which would replace it. NULL: no memory. */
-char *cfii_output_path(const char *path, int *in_place);
+/* Where an output named path is written. *final: the path itself or, for a
+ * symbolic link to a regular file, the file it names (the link stays).
+ * *partial: the name it is written under until it is complete, final +
+ * ".partial", or final itself, with *in_place 1, when final is not a
+ * regular file (a device such as /dev/null or /dev/stdout, a FIFO): that is
+ * written directly, never renamed over. Both are new strings. */
+cfii_status cfii_output_names(const char *path, char **final, char **partial, int *in_place);
 
 /* Seconds of a monotonic clock. */
 double cfii_now(void);

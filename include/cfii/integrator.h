@@ -31,9 +31,6 @@ typedef struct integ_stats {
 #define INTEG_KLU_MIN_SIZE 100
 #define INTEG_KLU_MAX_DENSITY 0.2
 
-/* "dense", "klu", ... */
-const char *integ_linsol_name(scn_linsol ls);
-
 /* Called at each output time with the state there; a non-zero return stops
  * the run with that status (it should have set the message). */
 typedef cfii_status (*integ_output_fn)(void *ud, double t, const double *y, cfii_msg *msg);

@@ -194,6 +194,9 @@ void scn_sweep_clear(scn_sweep *w);
 /* Writes "file:line:col" or "--set PATH=VALUE" for loc into buf. */
 void scn_where(const scn_scenario *s, scn_loc loc, char *buf, size_t size);
 
+/* A linear solver's name as solver.linear_solver writes it ("dense", ...). */
+const char *scn_linsol_name(scn_linsol ls);
+
 /* Splits "a.b.0.c=value" into its path components and value; for tests and
  * the CLI's early usage check. Returns CFII_EUSAGE with a message if malformed. */
 cfii_status scn_parse_set(const char *arg, char ***parts, size_t *nparts, char **value,
