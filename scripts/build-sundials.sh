@@ -34,6 +34,12 @@ if [ "$march" = auto ]; then
         done
     fi
 fi
+if [ -n "$march" ] && ! echo 'int main(void) { return 0; }' |
+    "${CC:-cc}" -march="$march" -x c - -o /dev/null 2>/dev/null; then
+    echo "cfii: CFII_MARCH=$march: the C compiler (${CC:-cc}) does not accept -march=$march" \
+        "(try x86-64, x86-64-v2, x86-64-v3 or native)" >&2
+    exit 2
+fi
 stamp="march=${march:-default}"
 if [ -f "$prefix/lib/cmake/sundials/SUNDIALSConfig.cmake" ]; then
     [ "$(cat "$prefix/cfii-build" 2>/dev/null)" = "$stamp" ] && exit 0
@@ -65,14 +71,18 @@ apt-get "${opts[@]}" update -qq >/dev/null
 tar -C "$work" -xf "$work"/sundials_6.4.1+dfsg1.orig.tar.xz
 src=$(find "$work" -maxdepth 1 -type d -name 'sundials-6.4.1*' | head -n 1)
 echo "cfii: building CVODE with optimisation ($stamp) into .deps/sundials"
+failed() {
+    echo "cfii: building CVODE failed; the log is $work/build.log" >&2
+    exit 1
+}
 cmake -S "$src" -B "$work/build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_INSTALL_PREFIX="$prefix" \
     -DBUILD_CVODE=ON -DBUILD_ARKODE=OFF -DBUILD_CVODES=OFF -DBUILD_IDA=OFF -DBUILD_IDAS=OFF \
     -DBUILD_KINSOL=OFF -DBUILD_SHARED_LIBS=OFF -DBUILD_STATIC_LIBS=ON -DEXAMPLES_ENABLE_C=OFF \
     -DEXAMPLES_INSTALL=OFF -DBUILD_FORTRAN_MODULE_INTERFACE=OFF \
     -DCMAKE_POSITION_INDEPENDENT_CODE=ON \
-    -DCMAKE_C_FLAGS_RELEASE="-O3 -DNDEBUG${march:+ -march=$march}" >"$work/build.log" 2>&1
-cmake --build "$work/build" -j"$(nproc)" >>"$work/build.log" 2>&1
-cmake --install "$work/build" >>"$work/build.log" 2>&1
+    -DCMAKE_C_FLAGS_RELEASE="-O3 -DNDEBUG${march:+ -march=$march}" >"$work/build.log" 2>&1 || failed
+cmake --build "$work/build" -j"$(nproc)" >>"$work/build.log" 2>&1 || failed
+cmake --install "$work/build" >>"$work/build.log" 2>&1 || failed
 echo "$stamp" >"$prefix/cfii-build"
 rm -rf "$work"
 echo "cfii: CVODE built"
