@@ -2,13 +2,16 @@
 """Accuracy of cfii's settings on every paper scenario (docs/solver.md):
 Example 1 with the bounding and the Nussbaum last step, and the USV with
 Controller 2 (I&I) and Controller 1 (Lyapunov), each at rtol 1e-6 and 1e-7
-and Newton convergence coefficients 0.1 (the default) and 1e-3, the rest at
-cfii's defaults, and once as shipped (the scenario's own solver settings). For each run: steps, Newton iterations, wall time, and the
-largest deviation of every e_j from a tight run (rtol 1e-11, atol 1e-13)
-over all output samples, with where it happens. Then the spread of that
-deviation for Example 1 over 8 initial states x11(0) = 0.992 to 1.006, at
-both tolerances, with and without the BDF restarts at saturation events.
-Writes docs/accuracy.md (or the file given). Takes about twenty seconds.
+with Newton convergence coefficients 0.1 (the default) and 1e-3, and with
+v_j's tolerance relative to |v_j| (solver.v_scale: state) instead of to the
+input it commands (limit, the default), the rest at cfii's defaults, and
+once as shipped (the scenario's own solver settings). For each run: steps,
+Newton iterations, wall time, and the largest deviation of every e_j from a
+tight run (rtol 1e-11, atol 1e-13) over all output samples, with where it
+happens. Then the spread of that deviation for Example 1 over 8 initial
+states x11(0) = 0.992 to 1.006, at both tolerances, both v_scale rules, and
+with and without the BDF restarts at saturation events.
+Writes docs/accuracy.md (or the file given). Takes about half a minute.
 
     scripts/accuracy.py [OUT.md]
 """
@@ -32,34 +35,34 @@ CASES = [
 
 def main():
     out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "docs", "accuracy.md")
-    rows = ["| scenario | rtol | coef | status | steps | Newton iterations | wall time (s) | "
-            "max abs(e - e_tight) | at |",
-            "|---|---|---|---|---|---|---|---|---|"]
+    rows = ["| scenario | rtol | coef | v_scale | status | steps | Newton iterations | "
+            "wall time (s) | max abs(e - e_tight) | at |",
+            "|---|---|---|---|---|---|---|---|---|---|"]
     with tempfile.TemporaryDirectory() as d:
         for label, scn, extra in CASES:
             path = os.path.join(ROOT, "scenarios", scn)
             _, tight = run_cfii(CFII, path, extra + ["solver.rtol=1e-11", "solver.atol=1e-13",
                                                      "solver.max_steps=10000000"], d, "tight")
             cols = [c for c in tight[0] if c.endswith(".e")]
-            for rtol, coef in [(r, c) for r in ["1e-6", "1e-7"] for c in ["0.1", "1e-3"]] + [
-                    (None, None)]:
+            for rtol, coef, vs in [(r, c, v) for r in ["1e-6", "1e-7"]
+                                   for c, v in [("0.1", "limit"), ("1e-3", "limit"),
+                                                ("0.1", "state")]] + [(None, "0.1", "limit")]:
                 if rtol is None:  # the scenario file as shipped, cfii's defaults for the rest
                     data, r = run_cfii(CFII, path, extra, d, "r")
                     rtol = f"{data['solver']['rtol']:.0e}".replace("e-0", "e-") + " (as shipped)"
-                    coef = "0.1"
                 else:
                     data, r = run_cfii(CFII, path, extra + [f"solver.rtol={rtol}",
-                                                            f"solver.nonlin_conv_coef={coef}"],
-                                       d, "r")
+                                                            f"solver.nonlin_conv_coef={coef}",
+                                                            f"solver.v_scale={vs}"], d, "r")
                 dev, t, c = max((abs(a[c] - b[c]), a["t"], c) for a, b in zip(r, tight)
                                 for c in cols)
                 s = data["solver"]
-                rows.append(f"| {label} | {rtol} | {coef} | {data['status']} | {s['steps']} | "
+                rows.append(f"| {label} | {rtol} | {coef} | {vs} | {data['status']} | {s['steps']} | "
                             f"{s['nonlin_iters']} | {data['wall_time_s']:.3f} | {dev:.1e} | "
                             f"{c} at t = {t:g} |")
                 print(rows[-1], flush=True)
-        spread = ["| rtol | saturation_restart | mean steps | median deviation | largest deviation |",
-                  "|---|---|---|---|---|"]
+        spread = ["| rtol | v_scale | saturation_restart | mean steps | median deviation | "
+                  "largest deviation |", "|---|---|---|---|---|---|"]
         path = os.path.join(ROOT, "scenarios", "example1.yaml")
         res = {}
         for k in range(8):
@@ -67,15 +70,15 @@ def main():
             _, tight = run_cfii(CFII, path, x0 + ["solver.rtol=1e-11", "solver.atol=1e-13"], d,
                                 "tight")
             cols = [c for c in tight[0] if c.endswith(".e")]
-            for rtol in ["1e-6", "1e-7"]:
-                for sr in ["true", "false"]:
-                    data, r = run_cfii(CFII, path, x0 + [f"solver.rtol={rtol}",
-                                                         f"solver.saturation_restart={sr}"], d, "r")
-                    dev = max(abs(a[c] - b[c]) for a, b in zip(r, tight) for c in cols)
-                    res.setdefault((rtol, sr), []).append((dev, data["solver"]["steps"]))
-        for (rtol, sr), v in res.items():
+            for rtol, vs, sr in [(r, v, x) for r in ["1e-6", "1e-7"] for v in ["limit", "state"]
+                                 for x in ["true", "false"]]:
+                data, r = run_cfii(CFII, path, x0 + [f"solver.rtol={rtol}", f"solver.v_scale={vs}",
+                                                     f"solver.saturation_restart={sr}"], d, "r")
+                dev = max(abs(a[c] - b[c]) for a, b in zip(r, tight) for c in cols)
+                res.setdefault((rtol, vs, sr), []).append((dev, data["solver"]["steps"]))
+        for (rtol, vs, sr), v in res.items():
             devs = sorted(x[0] for x in v)
-            spread.append(f"| {rtol} | {sr} | {statistics.mean(x[1] for x in v):.0f} | "
+            spread.append(f"| {rtol} | {vs} | {sr} | {statistics.mean(x[1] for x in v):.0f} | "
                           f"{statistics.median(devs):.1e} | {devs[-1]:.1e} |")
             print(spread[-1], flush=True)
     text = ("# Accuracy on the paper's scenarios\n\n"
@@ -86,7 +89,9 @@ def main():
             + "\n".join(rows) + "\n\n"
             "## Example 1 over 8 initial states\n\n"
             "x11(0) = 0.992, 0.994, ..., 1.006, each against its own tight run: how the "
-            "deviation spreads, with and without the restarts at saturation events.\n\n"
+            "deviation spreads, with v_j's tolerance relative to the input it commands "
+            "(limit) or to |v_j| (state), and with and without the restarts at saturation "
+            "events.\n\n"
             + "\n".join(spread) + "\n")
     write_doc(out, text, echo=False)
 

@@ -19,12 +19,16 @@
  *    can no longer overshoot across the thin sliding layer of (39).
  * `solver.newton: stock` gives CVODE's own Newton solver instead. Where an
  * input enters or leaves saturation (|v_j| = uM_j, the kink of (3)), CVODE's
- * root finding stops the step and the BDF history restarts there.
+ * root finding stops the step and the BDF history restarts there. v_j's
+ * error weight is relative to the input it commands, min(|v_j|, uM_j), not
+ * to |v_j| (`solver.v_scale: limit`): past the limit v_j's absolute error
+ * decides when the input leaves it again.
  */
 #include "cfii/integrator.h"
 
 #include "cfii/linalg.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -60,6 +64,8 @@ typedef struct ud {
     const size_t *colptr, *rowind;
     size_t *vidx; /* per subsystem: index of v_j, and its saturation limit */
     double *uM;
+    double rtol; /* solver.v_scale: limit: the weights (ewt_fn) */
+    const double *atol;
     int timing; /* solver.timing: clock the parts below (integ_stats) */
     double t_rhs, t_jac, t_setup, t_solve, t_proj;
     long rhs_jac, projections;
@@ -161,6 +167,27 @@ static int root_fn(sunrealtype t, N_Vector y, sunrealtype *g, void *data)
     const double *yy = N_VGetArrayPointer(y);
     for (size_t j = 0; j < cl_nsub(u->m); j++)
         g[j] = fabs(yy[u->vidx[j]]) - u->uM[j];
+    return 0;
+}
+
+/* The error weights: CVODE's own, 1 / (rtol |y_i| + atol_i), except that
+ * v_j's relative tolerance applies to min(|v_j|, uM_j), the input it
+ * commands: beyond the limit the plant sees uM_j whatever v_j is, but v_j's
+ * absolute error decides when the input leaves the limit again. Never
+ * below 64 roundoffs of v_j, which CVODE would refuse as too much accuracy. */
+static int ewt_fn(N_Vector y, N_Vector ewt, void *data)
+{
+    const ud *u = data;
+    const double *yy = N_VGetArrayPointer(y);
+    double *w = N_VGetArrayPointer(ewt);
+    const size_t ny = cl_size(u->m);
+    for (size_t i = 0; i < ny; i++)
+        w[i] = 1 / (u->rtol * fabs(yy[i]) + u->atol[i]);
+    for (size_t j = 0; j < cl_nsub(u->m); j++) {
+        const size_t i = u->vidx[j];
+        const double a = fabs(yy[i]);
+        w[i] = 1 / fmax(u->rtol * fmin(a, u->uM[j]) + u->atol[i], 64 * DBL_EPSILON * a);
+    }
     return 0;
 }
 
@@ -763,8 +790,24 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     CK(CVodeSetErrHandlerFn(cv, err_fn, &u));
 #endif
     CK(CVodeInit(cv, rhs_fn, s->t0, y));
-    CK(CVodeSVtolerances(cv, o->rtol, atol));
     CK(CVodeSetUserData(cv, &u));
+    rc = CFII_ENOMEM;
+    const size_t ns = cl_nsub(m);
+    if (!(u.vidx = malloc((ns + 1) * sizeof *u.vidx)) || !(u.uM = malloc((ns + 1) * sizeof *u.uM)))
+        goto out;
+    for (size_t j = 0; j < ns; j++) {
+        cl_subinfo info;
+        cl_subsystem(m, j, &info);
+        u.vidx[j] = cl_v_index(m, j);
+        u.uM[j] = info.uM;
+    }
+    rc = CFII_ESOLVER;
+    if (o->v_scale == SCN_VSCALE_LIMIT) {
+        u.rtol = o->rtol;
+        u.atol = N_VGetArrayPointer(atol);
+        CK(CVodeWFtolerances(cv, ewt_fn));
+    } else
+        CK(CVodeSVtolerances(cv, o->rtol, atol));
     rc = CFII_ENOMEM;
     if (u.sparse) {
 #ifdef CFII_HAVE_KLU
@@ -809,18 +852,6 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     CK(CVodeSetLSetupFrequency(cv, o->lsetup_frequency));
     CK(CVodeSetStopTime(cv, s->tend));
     if (o->saturation_restart) {
-        rc = CFII_ENOMEM;
-        const size_t ns = cl_nsub(m);
-        if (!(u.vidx = malloc((ns + 1) * sizeof *u.vidx)) ||
-            !(u.uM = malloc((ns + 1) * sizeof *u.uM)))
-            goto out;
-        for (size_t j = 0; j < ns; j++) {
-            cl_subinfo info;
-            cl_subsystem(m, j, &info);
-            u.vidx[j] = cl_v_index(m, j);
-            u.uM[j] = info.uM;
-        }
-        rc = CFII_ESOLVER;
         CK(CVodeRootInit(cv, (int)ns, root_fn));
         CK(CVodeSetNoInactiveRootWarn(cv));
     }

@@ -45,6 +45,7 @@
 
 /* solver.linear_solver's names, in scn_linsol's order. */
 static const char *const linsols[] = {"auto", "dense", "klu", "lapack", NULL};
+static const char *const vscales[] = {"limit", "state", NULL};
 
 typedef struct rd {
     yaml_document_t doc;
@@ -103,6 +104,11 @@ static scn_loc loc_of(rd *r, yaml_node_t *n)
 const char *scn_linsol_name(scn_linsol ls)
 {
     return linsols[ls];
+}
+
+const char *scn_vscale_name(scn_vscale v)
+{
+    return vscales[v];
 }
 
 void scn_where(const scn_scenario *s, scn_loc loc, char *buf, size_t size)
@@ -1243,12 +1249,13 @@ static cfii_status read_solver(rd *r, yaml_node_t *n)
                                        "lsetup_frequency",
                                        "saturation_restart",
                                        "timing",
+                                       "v_scale",
                                        NULL};
     static const char *const jacs[] = {"hybrid", "dq", NULL};
     static const char *const newtons[] = {"projected", "stock", NULL};
     static const char *const tf[] = {"false", "true", NULL};
     scn_solver *o = &r->s->solver;
-    yaml_node_t *vals[16];
+    yaml_node_t *vals[17];
     cfii_status rc = get_map(r, n, "solver", keys, vals);
     if (rc) return rc;
     double *dbl[] = {&o->rtol, &o->atol, &o->atol_v};
@@ -1311,6 +1318,10 @@ static cfii_status read_solver(rd *r, yaml_node_t *n)
         (rc = get_choice(r, vals[14], "solver.saturation_restart", tf, &o->saturation_restart)))
         return rc;
     if (vals[15] && (rc = get_choice(r, vals[15], "solver.timing", tf, &o->timing))) return rc;
+    if (vals[16]) {
+        if ((rc = get_choice(r, vals[16], "solver.v_scale", vscales, &v))) return rc;
+        o->v_scale = (scn_vscale)v;
+    }
     return CFII_OK;
 }
 
@@ -1688,7 +1699,7 @@ cfii_status scn_load_buffer(const char *path, const unsigned char *buf, size_t l
         for (; s->nsets < nsets; s->nsets++)
             if (!(s->sets[s->nsets] = cfii_strdup(sets[s->nsets]))) goto out;
     }
-    s->solver = (scn_solver){.rtol = 1e-7,
+    s->solver = (scn_solver){.rtol = 1e-6,
                              .atol = 1e-8,
                              .atol_v = 0,
                              .max_steps = 50000,
@@ -1700,7 +1711,8 @@ cfii_status scn_load_buffer(const char *path, const unsigned char *buf, size_t l
                              .linear_solver = SCN_LS_AUTO,
                              .lsetup_dgamma = 0.3,
                              .lsetup_frequency = 20,
-                             .saturation_restart = 1};
+                             .saturation_restart = 1,
+                             .v_scale = SCN_VSCALE_LIMIT};
     s->precision = 10;
 
     struct sha256_ctx sha;

@@ -77,24 +77,45 @@ START_TEST(exact_observer_model_shrinks_residual)
 }
 END_TEST
 
-START_TEST(default_tolerance_matches_tight_run)
+/* Largest |e_j(a) - e_j(b)| over both subsystems and all samples. */
+static double e_deviation(const run_result *a, const run_result *b)
 {
-    static const char *const sets[] = {"solver.rtol=1e-10", "solver.atol=1e-12"};
-    run_result tight;
-    run_scenario(src_path("scenarios/example1.yaml"), sets, 2, &tight);
-    ck_assert_msg(tight.status == CFII_OK, "%s", tight.msg.text);
-    ck_assert_uint_eq(tight.nrow, base.nrow);
     double worst = 0;
     for (int j = 0; j < 2; j++) {
-        long c = run_col(&base, j ? "s2.e" : "s1.e");
-        for (size_t i = 0; i < base.nrow; i++) {
-            double d = fabs(run_at(&base, i, c) - run_at(&tight, i, c));
+        long ca = run_col(a, j ? "s2.e" : "s1.e"), cb = run_col(b, j ? "s2.e" : "s1.e");
+        for (size_t i = 0; i < a->nrow; i++) {
+            double d = fabs(run_at(a, i, ca) - run_at(b, i, cb));
             if (d > worst) worst = d;
         }
     }
-    printf("example1: largest |e(default) - e(rtol 1e-10)| = %.3g\n", worst);
-    ck_assert_double_le(worst, 1e-3);
-    run_result_free(&tight);
+    return worst;
+}
+
+START_TEST(default_tolerance_matches_tight_run)
+{
+    /* cfii's defaults (rtol 1e-6, v_j's tolerance relative to its input)
+     * within 1e-4 of a tight run, for the paper's initial state and three
+     * others near it: the transient's error amplification varies with the
+     * state, and v_scale: state fails this at two of the four. */
+    static const char *const x0[] = {"1", "0.992", "0.998", "1.006"};
+    for (int k = 0; k < 4; k++) {
+        char init[64];
+        snprintf(init, sizeof init, "plant.states.x11.init=%s", x0[k]);
+        const char *dflt[] = {init}, *tight[] = {init, "solver.rtol=1e-11", "solver.atol=1e-13",
+                                                 "solver.max_steps=10000000"};
+        run_result a, b;
+        run_scenario(src_path("scenarios/example1.yaml"), dflt, 1, &a);
+        run_scenario(src_path("scenarios/example1.yaml"), tight, 4, &b);
+        ck_assert_msg(a.status == CFII_OK, "%s", a.msg.text);
+        ck_assert_msg(b.status == CFII_OK, "%s", b.msg.text);
+        ck_assert_uint_eq(a.nrow, b.nrow);
+        double worst = e_deviation(&a, &b);
+        printf("example1, x11(0) = %s: largest |e(default) - e(rtol 1e-11)| = %.3g\n", x0[k],
+               worst);
+        ck_assert_double_le(worst, 1e-4);
+        run_result_free(&a);
+        run_result_free(&b);
+    }
 }
 END_TEST
 

@@ -206,7 +206,8 @@ START_TEST(defaults_and_gain_lists)
     ck_assert_double_eq(s->tau_alpha, 0.01);
     ck_assert_double_eq(s->subs[1].psi, 1e-4);
     ck_assert_double_eq(s->subs[1].gamma_N, 1e-4); /* defaults to psi */
-    ck_assert_double_eq(s->solver.rtol, 1e-7);
+    ck_assert_double_eq(s->solver.rtol, 1e-6);
+    ck_assert_int_eq(s->solver.v_scale, SCN_VSCALE_LIMIT);
     ck_assert_double_eq(s->settle, 10);
     scn_free(s);
     /* A path through a missing list is an error, not a silent no-op. */

@@ -100,6 +100,9 @@ typedef enum scn_newton { SCN_NEWTON_PROJECTED, SCN_NEWTON_STOCK } scn_newton;
 /* The linear solver of the Newton iteration; auto picks dense or KLU by the
  * size and density of the Jacobian's pattern (docs/solver.md). */
 typedef enum scn_linsol { SCN_LS_AUTO, SCN_LS_DENSE, SCN_LS_KLU, SCN_LS_LAPACK } scn_linsol;
+/* The scale that v_j's relative tolerance applies to: min(|v_j|, uM_j), the
+ * input it commands (limit), or |v_j| as CVODE has it (state). */
+typedef enum scn_vscale { SCN_VSCALE_LIMIT, SCN_VSCALE_STATE } scn_vscale;
 
 typedef struct scn_solver {
     double rtol, atol;
@@ -117,6 +120,7 @@ typedef struct scn_solver {
     long lsetup_frequency;  /* and at least every this many steps (CVODE's msbp) */
     int saturation_restart; /* restart BDF where an input enters or leaves saturation */
     int timing;             /* clock the parts of the integration (summary) */
+    scn_vscale v_scale;
 } scn_solver;
 
 typedef struct scn_expect {
@@ -196,6 +200,9 @@ void scn_where(const scn_scenario *s, scn_loc loc, char *buf, size_t size);
 
 /* A linear solver's name as solver.linear_solver writes it ("dense", ...). */
 const char *scn_linsol_name(scn_linsol ls);
+
+/* solver.v_scale's name for v ("limit" or "state"). */
+const char *scn_vscale_name(scn_vscale v);
 
 /* Splits "a.b.0.c=value" into its path components and value; for tests and
  * the CLI's early usage check. Returns CFII_EUSAGE with a message if malformed. */
