@@ -709,6 +709,32 @@ static void mark_signals(const cl_model *m, const expr *e, unsigned char *need)
     }
 }
 
+/* Calls fn on each expression a subsystem's controller reads (its ctl_in):
+ * the reference and its rate, the measurements, known terms and regressors;
+ * stops at the first non-zero return, and returns it. */
+static int each_sub_input(const cl_subsys *b, int (*fn)(const expr *e, void *ctx), void *ctx)
+{
+    int rc = fn(b->yr, ctx);
+    if (!rc) rc = fn(b->yrd, ctx);
+    for (int i = 0; !rc && i < b->ctl.n; i++)
+        if (!(rc = fn(b->meas[i], ctx))) rc = fn(b->f[i], ctx);
+    for (int q = 0; !rc && q < b->ctl.nq; q++)
+        rc = fn(b->phi[q], ctx);
+    return rc;
+}
+
+typedef struct markctx {
+    const cl_model *m;
+    unsigned char *need;
+} markctx;
+
+static int mark_input(const expr *e, void *ctx)
+{
+    const markctx *c = ctx;
+    mark_signals(c->m, e, c->need);
+    return 0;
+}
+
 /* Which signals the right-hand side needs: those its plant, exosystem and
  * controller-input expressions use, and what those use in turn. The others
  * are evaluated for the output rows only (cl_signals). */
@@ -730,17 +756,9 @@ static cfii_status mark_rhs_signals(cl_model *m)
             if (d->rates) mark_signals(m, d->rates[a], need);
         }
     }
-    for (size_t j = 0; j < s->nsub; j++) {
-        const cl_subsys *b = &m->subs[j];
-        mark_signals(m, b->yr, need);
-        mark_signals(m, b->yrd, need);
-        for (int i = 0; i < b->ctl.n; i++) {
-            mark_signals(m, b->meas[i], need);
-            mark_signals(m, b->f[i], need);
-        }
-        for (int k = 0; k < b->ctl.nq; k++)
-            mark_signals(m, b->phi[k], need);
-    }
+    markctx mc = {m, need};
+    for (size_t j = 0; j < s->nsub; j++)
+        each_sub_input(&m->subs[j], mark_input, &mc);
     /* Backwards through the dependency order: what a signal uses comes before it. */
     for (size_t i = s->nsignal; i-- > 0;) {
         size_t u = (size_t)(m->sig_ptr[i] - m->sv);
@@ -815,6 +833,18 @@ static int ds_add_expr(depset *d, const depctx *c, const expr *e)
         if (rc) return -1;
     }
     return 0;
+}
+
+/* ds_add_expr for each_sub_input. */
+typedef struct depadd {
+    depset *d;
+    const depctx *c;
+} depadd;
+
+static int add_input(const expr *e, void *ctx)
+{
+    const depadd *a = ctx;
+    return ds_add_expr(a->d, a->c, e);
 }
 
 /* Empties the set (returns 0, to chain with the calls that fill it). */
@@ -904,11 +934,8 @@ static cfii_status build_pattern(cl_model *m)
         const cl_subsys *b = &m->subs[j];
         for (int a = 0; a < b->ctl.L.size; a++)
             if (ds_add(&d, b->off + (size_t)a)) goto out;
-        if (ds_add_expr(&d, &c, b->yr) || ds_add_expr(&d, &c, b->yrd)) goto out;
-        for (int i = 0; i < b->ctl.n; i++)
-            if (ds_add_expr(&d, &c, b->meas[i]) || ds_add_expr(&d, &c, b->f[i])) goto out;
-        for (int k = 0; k < b->ctl.nq; k++)
-            if (ds_add_expr(&d, &c, b->phi[k])) goto out;
+        depadd da = {&d, &c};
+        if (each_sub_input(b, add_input, &da)) goto out;
         if (s->inertia) continue; /* one set for all subsystems */
         if (ds_take(&d, &sub[j])) goto out;
     }
