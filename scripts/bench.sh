@@ -3,7 +3,8 @@
 # (default 11) with cfii's defaults and prints the median whole-process wall
 # time (CSV written), the solver statistics, the split of the integration
 # time (one more run with solver.timing=true), and the largest deviation of
-# the tracking errors e_j from a tight run (rtol 1e-11).
+# the tracking errors e_j from a tight run (rtol 1e-11), and the start-up: the
+# median of N runs that stop at t0 + 1e-6 s, and of N /bin/true.
 #   scripts/bench.sh [N] [SCENARIO] [--set PATH=VALUE]...
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,6 +27,17 @@ for _ in range(n):
     run("run")
     t.append(time.perf_counter() - s)
 t.sort()
+def median_wall(cmd):
+    w = []
+    for _ in range(n):
+        s = time.perf_counter()
+        subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        w.append(time.perf_counter() - s)
+    return statistics.median(w)
+t0 = float(list(csv.DictReader(open(f"{d}/tight.csv")))[0]["t"])
+short = median_wall(["./build/cfii", "run", scn, "-q", "-o", f"{d}/short.csv", *sets, "--set",
+                     f"time.end={t0 + 1e-6!r}"])
+true = median_wall(["/bin/true"])
 run("timed", ["--set", "solver.timing=true"])
 s = json.load(open(f"{d}/run.json"))["solver"]
 p = json.load(open(f"{d}/timed.json"))["solver"]
@@ -49,4 +61,6 @@ print(f"integration {tot*1000:.1f} ms (timed run): " +
       ", ".join(f"{k} {v*1000:.1f} ms ({100*v/tot:.0f} %)" for k, v in parts) +
       f", the rest (CVODE's own work, output rows, CSV) {rest*1000:.1f} ms ({100*rest/tot:.0f} %)")
 print(f"largest |e_j - e_j(rtol 1e-11)| over all samples: {dev:.2e}")
+print(f"start-up: a run to t0 + 1e-6 s {short*1000:.1f} ms (median of {n}), "
+      f"of which any process (/bin/true) {true*1000:.1f} ms")
 PY
