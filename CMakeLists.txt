@@ -9,7 +9,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g")
 
-# The optimised CVODE of scripts/build-sundials.sh when it is there, else the system's.
+# The optimised CVODE of scripts/build-deps.sh when it is there, else the system's.
 if(NOT SUNDIALS_DIR AND EXISTS "${PROJECT_SOURCE_DIR}/.deps/sundials/lib/cmake/sundials/SUNDIALSConfig.cmake")
   set(SUNDIALS_DIR "${PROJECT_SOURCE_DIR}/.deps/sundials/lib/cmake/sundials")
 endif()
@@ -24,7 +24,13 @@ if(KLU_INCLUDE_DIR AND TARGET SUNDIALS::sunmatrixsparse)
 else()
   message(WARNING "no KLU (Debian: libsuitesparse-dev): only dense linear solvers")
 endif()
+# muparser: the static build of scripts/build-deps.sh when it is there, else the system's.
+if(NOT muparser_DIR AND EXISTS "${PROJECT_SOURCE_DIR}/.deps/muparser/lib/cmake/muparser/muparserConfig.cmake")
+  set(muparser_DIR "${PROJECT_SOURCE_DIR}/.deps/muparser/lib/cmake/muparser")
+endif()
 find_package(muparser CONFIG REQUIRED)
+get_target_property(CFII_MUPARSER_TYPE muparser::muparser TYPE)
+message(STATUS "muparser from ${muparser_DIR} (${CFII_MUPARSER_TYPE})")
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
@@ -56,7 +62,16 @@ if(CFII_STATIC_DEPS)
   set(ref /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE})
   if(EXISTS ${ref}/lapack/liblapack.a AND EXISTS ${ref}/blas/libblas.a)
     set(LAPACK_FOUND TRUE)
-    set(LAPACK_LIBRARIES ${ref}/lapack/liblapack.a ${ref}/blas/libblas.a gfortran)
+    # The Fortran runtime too, from gcc's own archives when it has them.
+    set(fortran_rt gfortran)
+    execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libgfortran.a
+                    OUTPUT_VARIABLE gf_a OUTPUT_STRIP_TRAILING_WHITESPACE)
+    execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libquadmath.a
+                    OUTPUT_VARIABLE qm_a OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(IS_ABSOLUTE "${gf_a}" AND IS_ABSOLUTE "${qm_a}")
+      set(fortran_rt ${gf_a} ${qm_a})
+    endif()
+    set(LAPACK_LIBRARIES ${ref}/lapack/liblapack.a ${ref}/blas/libblas.a ${fortran_rt})
     message(STATUS "LAPACK: the reference, static")
   endif()
 endif()
@@ -99,6 +114,14 @@ if(CFII_FUZZ)
     target_link_options(fuzz_${f} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(fuzz_${f} PRIVATE cfii_core)
   endforeach()
+endif()
+
+# With muparser static, nothing else needs libstdc++ and libgcc as shared
+# libraries (numfmt.cc uses only std::to_chars). Not under the sanitizers,
+# whose runtimes replace operator new and delete.
+if(CFII_STATIC_DEPS AND CFII_MUPARSER_TYPE STREQUAL "STATIC_LIBRARY" AND NOT CFII_SANITIZE
+   AND NOT CFII_FUZZ)
+  target_link_options(cfii_core INTERFACE -static-libstdc++ -static-libgcc)
 endif()
 
 add_executable(cfii src/main.c)
