@@ -77,6 +77,23 @@ expect 4 "solver failure" "$cfii" run "$src/tests/data/blowup.yaml" -o "$dir/b.c
 [ -s "$dir/b.csv.partial" ] && ok || bad "partial CSV not kept"
 grep -q "b.csv.partial" "$dir/err" && ok || bad "partial file not named: $(cat "$dir/err")"
 
+# A row whose signals are not finite ends the run there (exit 4), with the
+# rows before it kept: with a CSV, on stdout, and without a CSV.
+for out in "$dir/nan.csv" -; do
+    expect 4 "signal not finite at a row (-o $out)" "$cfii" run "$src/tests/data/nan-at-row.yaml" -q -o "$out" --summary "$dir/nan.json"
+    grep -q "a signal is not finite at t = 1.5: the derivative of x11 is not finite" "$dir/err" && ok || bad "message: $(cat "$dir/err")"
+    python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['status'] == 'solver failure' and d['rows'] == 150 and d['t_reached'] == 1.49, d" "$dir/nan.json" && ok || bad "summary of the failed run"
+done
+[ "$(wc -l <"$dir/nan.csv.partial")" = 151 ] && [ "$(tail -n 1 "$dir/nan.csv.partial" | cut -d, -f1)" = 1.49 ] && ok || bad "partial CSV: $(wc -l <"$dir/nan.csv.partial") lines"
+[ "$(wc -l <"$dir/out")" = 151 ] && ok || bad "stdout CSV: $(wc -l <"$dir/out") lines"
+# The bad row in the CSV writer's last block of rows.
+expect 4 "signal not finite in the last block" "$cfii" run "$src/tests/data/nan-at-row.yaml" -q -o "$dir/last.csv" --set parameters.tbad=19.99
+grep -q "a signal is not finite at t = 19.99" "$dir/err" && ok || bad "message: $(cat "$dir/err")"
+[ ! -e "$dir/last.csv" ] && [ "$(wc -l <"$dir/last.csv.partial")" = 2000 ] && ok || bad "last-block failure: final CSV written, or partial wrong"
+expect 4 "signal not finite at a row, no CSV" "$cfii" run "$src/tests/data/nan-at-row.yaml" -q --summary "$dir/nan.json"
+grep -q "a signal is not finite at t = 1.5" "$dir/err" && ok || bad "message: $(cat "$dir/err")"
+python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['rows'] == 150, d" "$dir/nan.json" && ok || bad "summary rows without a CSV"
+
 # Interrupted runs: SIGINT and SIGTERM stop cleanly, keeping the CSV so far
 # under its partial name (exit 128 + signal); SIGKILL leaves no final name.
 long=(--set time.end=100000 --set time.step=1)
