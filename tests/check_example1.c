@@ -77,6 +77,16 @@ START_TEST(exact_observer_model_shrinks_residual)
 }
 END_TEST
 
+/* Runs Example 1 with two sets of overrides; both must complete. */
+static void run_two(const char **sa, size_t na, const char **sb, size_t nb, run_result *a,
+                    run_result *b)
+{
+    run_scenario(src_path("scenarios/example1.yaml"), sa, na, a);
+    run_scenario(src_path("scenarios/example1.yaml"), sb, nb, b);
+    ck_assert_msg(a->status == CFII_OK, "%s", a->msg.text);
+    ck_assert_msg(b->status == CFII_OK, "%s", b->msg.text);
+}
+
 /* Largest |e_j(a) - e_j(b)| over both subsystems and all samples. */
 static double e_deviation(const run_result *a, const run_result *b)
 {
@@ -104,10 +114,7 @@ START_TEST(default_tolerance_matches_tight_run)
         const char *dflt[] = {init}, *tight[] = {init, "solver.rtol=1e-11", "solver.atol=1e-13",
                                                  "solver.max_steps=10000000"};
         run_result a, b;
-        run_scenario(src_path("scenarios/example1.yaml"), dflt, 1, &a);
-        run_scenario(src_path("scenarios/example1.yaml"), tight, 4, &b);
-        ck_assert_msg(a.status == CFII_OK, "%s", a.msg.text);
-        ck_assert_msg(b.status == CFII_OK, "%s", b.msg.text);
+        run_two(dflt, 1, tight, 4, &a, &b);
         ck_assert_uint_eq(a.nrow, b.nrow);
         double worst = e_deviation(&a, &b);
         printf("example1, x11(0) = %s: largest |e(default) - e(rtol 1e-11)| = %.3g\n", x0[k],
@@ -123,16 +130,12 @@ START_TEST(stock_newton_agrees_where_it_finishes)
 {
     /* With the layer made wide the loop is not stiff, and CVODE's own Newton
      * solver must give the same trajectory as the projected one. */
-    static const char *const wide[] = {"controller.defaults.vartheta=10", "time.end=5",
-                                       "solver.rtol=1e-9", "solver.atol=1e-11"};
-    static const char *const stock[] = {"controller.defaults.vartheta=10", "time.end=5",
-                                        "solver.rtol=1e-9", "solver.atol=1e-11",
-                                        "solver.newton=stock"};
+    const char *wide[] = {"controller.defaults.vartheta=10", "time.end=5", "solver.rtol=1e-9",
+                          "solver.atol=1e-11"};
+    const char *stock[] = {"controller.defaults.vartheta=10", "time.end=5", "solver.rtol=1e-9",
+                           "solver.atol=1e-11", "solver.newton=stock"};
     run_result a, b;
-    run_scenario(src_path("scenarios/example1.yaml"), wide, 4, &a);
-    run_scenario(src_path("scenarios/example1.yaml"), stock, 5, &b);
-    ck_assert_msg(a.status == CFII_OK, "%s", a.msg.text);
-    ck_assert_msg(b.status == CFII_OK, "%s", b.msg.text);
+    run_two(wide, 4, stock, 5, &a, &b);
     ck_assert_int_gt(a.stats.projections, 0);
     ck_assert_int_eq(b.stats.projections, 0);
     double worst = 0;
