@@ -146,6 +146,15 @@ static void writer_free(writer *w)
     free(w);
 }
 
+/* Frees a writer whose mutex and conditions were initialised. */
+static void writer_destroy(writer *w)
+{
+    pthread_cond_destroy(&w->freed);
+    pthread_cond_destroy(&w->ready);
+    pthread_mutex_destroy(&w->mu);
+    writer_free(w);
+}
+
 static cfii_status writer_start(out_run *r, cfii_msg *msg)
 {
     writer *w = calloc(1, sizeof *w);
@@ -173,10 +182,7 @@ static cfii_status writer_start(out_run *r, cfii_msg *msg)
     const int e = pthread_create(&w->thread, NULL, writer_main, w);
     pthread_sigmask(SIG_SETMASK, &old, NULL);
     if (e) {
-        pthread_cond_destroy(&w->freed);
-        pthread_cond_destroy(&w->ready);
-        pthread_mutex_destroy(&w->mu);
-        writer_free(w);
+        writer_destroy(w);
         cfii_msgf(msg, "cannot start the CSV writer: %s", strerror(e));
         return CFII_ENOMEM;
     }
@@ -198,10 +204,7 @@ static int writer_stop(out_run *r)
     pthread_mutex_unlock(&w->mu);
     pthread_join(w->thread, NULL);
     const int e = w->err;
-    pthread_cond_destroy(&w->freed);
-    pthread_cond_destroy(&w->ready);
-    pthread_mutex_destroy(&w->mu);
-    writer_free(w);
+    writer_destroy(w);
     r->w = NULL;
     return e;
 }
@@ -554,7 +557,7 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
             scn_linsol_name(st->linear_solver), st->jac_nnz, st->jac_groups, st->restarts);
     json_kv(f, ", ", "rtol", s->solver.rtol);
     json_kv(f, ", ", "atol", s->solver.atol);
-    fprintf(f, ", \"v_scale\": \"%s\"", scn_vscale_name(s->solver.v_scale));
+    json_ks(f, ", ", "v_scale", scn_vscale_name(s->solver.v_scale));
     json_kv(f, ", ", "time_total", st->time_total);
     if (s->solver.timing) {
         json_kv(f, ", ", "time_rhs", st->time_rhs);

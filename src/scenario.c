@@ -46,6 +46,8 @@
 /* solver.linear_solver's names, in scn_linsol's order. */
 static const char *const linsols[] = {"auto", "dense", "klu", "lapack", NULL};
 static const char *const vscales[] = {"limit", "state", NULL};
+/* A boolean's names, false first. */
+static const char *const tf[] = {"false", "true", NULL};
 
 typedef struct rd {
     yaml_document_t doc;
@@ -1253,7 +1255,6 @@ static cfii_status read_solver(rd *r, yaml_node_t *n)
                                        NULL};
     static const char *const jacs[] = {"hybrid", "dq", NULL};
     static const char *const newtons[] = {"projected", "stock", NULL};
-    static const char *const tf[] = {"false", "true", NULL};
     scn_solver *o = &r->s->solver;
     yaml_node_t *vals[17];
     cfii_status rc = get_map(r, n, "solver", keys, vals);
@@ -1443,7 +1444,6 @@ static cfii_status read_sweep(rd *r, yaml_node_t *n)
         if (!(a->hi > a->lo)) return err(r, rv[1], "%s: high must be above low", what);
         if (rv[2]) {
             int lg = 0;
-            static const char *const tf[] = {"false", "true", NULL};
             if ((rc = get_choice(r, rv[2], "log", tf, &lg))) return rc;
             a->log = lg;
             if (a->log && !(a->lo > 0))
