@@ -190,6 +190,27 @@ static void coupled_rhs(cl_model *m, const double *y, double *ydot)
         ctl_rhs_finish(&m->subs[j].ctl, &m->subs[j].work, ydot + m->subs[j].off, q[j]);
 }
 
+/* The controllers' rows of ydot, after eval_env. */
+static void ctl_part(cl_model *m, const double *y, double *ydot)
+{
+    if (m->s->inertia)
+        coupled_rhs(m, y, ydot);
+    else
+        for (size_t j = 0; j < m->s->nsub; j++) {
+            cl_subsys *b = &m->subs[j];
+            eval_sub_inputs(b, &b->in);
+            ctl_rhs(&b->ctl, &b->work, &b->in, y + b->off, ydot + b->off);
+        }
+}
+
+int cl_prepare_rows(cl_model *m, double t, const double *y, double *ydot)
+{
+    if (check_finite(m, t, y, 0)) return 1;
+    eval_env(m, t, y);
+    ctl_part(m, y, ydot);
+    return 0;
+}
+
 int cl_rhs(cl_model *m, double t, const double *y, double *ydot)
 {
     const scn_scenario *s = m->s;
@@ -214,14 +235,7 @@ int cl_rhs(cl_model *m, double t, const double *y, double *ydot)
                 dd[a] = expr_eval(d->rates[a]);
         }
     }
-    if (s->inertia)
-        coupled_rhs(m, y, ydot);
-    else
-        for (size_t j = 0; j < s->nsub; j++) {
-            cl_subsys *b = &m->subs[j];
-            eval_sub_inputs(b, &b->in);
-            ctl_rhs(&b->ctl, &b->work, &b->in, y + b->off, ydot + b->off);
-        }
+    ctl_part(m, y, ydot);
     return check_finite(m, t, ydot, 1);
 }
 
@@ -380,6 +394,12 @@ double cl_vrate_row(const cl_model *m, size_t j, double v, double gamma, double 
 {
     const cl_subsys *b = &m->subs[j];
     return ctl_vrate_row(&b->ctl, &b->work, v, gamma, ach, chp, chihat);
+}
+
+int cl_row_layer(const cl_model *m, size_t j, double gamma, double ach, double chp, double *v,
+                 double *dv)
+{
+    return ctl_row_layer(&m->subs[j].ctl, &m->subs[j].work, gamma, ach, chp, v, dv);
 }
 
 size_t cl_chihat_index(const cl_model *m, size_t j)

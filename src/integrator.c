@@ -267,7 +267,9 @@ static int project(pn *p, N_Vector ycor, void *cvode)
     size_t ny = cl_size(m);
     for (size_t i = 0; i < ny; i++)
         y[i] = yp[i] + yc[i];
-    if (cl_rhs(m, tcur, y, N_VGetArrayPointer(fn)) != 0) return 1;
+    /* Only the controllers' values: fn is CVODE's scratch here too, rewritten
+     * by its next residual before any use. */
+    if (cl_prepare_rows(m, tcur, y, N_VGetArrayPointer(fn)) != 0) return 1;
     for (size_t j = 0; j < cl_nsub(m); j++) {
         const size_t iv = cl_v_index(m, j), ich = cl_chihat_index(m, j);
         const double a = rl1 * z1[iv], vp = yp[iv], c0 = yc[iv];
@@ -300,6 +302,28 @@ static int project(pn *p, N_Vector ycor, void *cvode)
             step *= 2;
         }
         if (!ok) continue; /* leave the Newton value */
+        /* A bracket much wider than the sliding layer is cut at the layer's
+         * middle and its edges, where w of (39) turns over: the residual is a
+         * step there, on which secant steps gain little more than a bit each
+         * (up to 39 steps a row were seen); on either side of the cuts
+         * it is smooth. */
+        double vk, dvk;
+        if (cl_row_layer(m, j, gamma, ach, chp, &vk, &dvk) && hi - lo > 8 * dvk) {
+            const double cut[3] = {vk - vp, vk - vp - dvk, vk - vp + dvk};
+            for (int q = 0; q < 3; q++) {
+                if (!(cut[q] > lo && cut[q] < hi)) continue;
+                double ch, fc = row_res(m, j, a, gamma, vp, cut[q], ach, chp, &ch);
+                if (fc <= 0) {
+                    lo = cut[q];
+                    flo = fc;
+                    chlo = ch;
+                } else {
+                    hi = cut[q];
+                    fhi = fc;
+                    chhi = ch;
+                }
+            }
+        }
         /* Bisection with an Illinois secant step, to full precision: the
          * row's residual, not just v_j, must vanish, or the next linear solve
          * (with a Jacobian whose slope in this row is stale) spreads it over

@@ -1,7 +1,8 @@
 /* check_controller.c: the controller numerics (controller.c) against
  * controller.md: the saturation model, one evaluation of section 3 worked by
  * hand for n = 1, the Lyapunov and Nussbaum variants of section 4, the exact
- * derivatives of the last-step law, and the initial state of section 5. */
+ * derivatives of the last-step law, the sliding layer of the actuator row,
+ * and the initial state of section 5. */
 #include <check.h>
 #include <math.h>
 #include <stdlib.h>
@@ -175,6 +176,43 @@ START_TEST(exact_last_step_derivatives)
 }
 END_TEST
 
+/* The layer of the actuator row: z_{n+1} = 0 at its middle, w = -a x /
+ * sqrt(x^2 + 1) with |x| = 1 at its edges (a = chihat wbar barely changes
+ * across a layer this thin), and none for Nussbaum or where |z_rest| >= uM. */
+START_TEST(row_layer)
+{
+    make(CTL_II, CTL_BOUNDING, 0.01);
+    double x[1], phi[1], f[1], yd[9], y[9];
+    ctl_in in = input(x, phi, f);
+    memcpy(y, Y, sizeof y);
+    y[3] = -8.6; /* xi_{n+1}: z_rest = 8, so that g'(v) = 0.36 in the layer */
+    ctl_rhs(&S, &W, &in, y, yd);
+    const double gamma = 0.02, ach = 0.003, chp = y[1];
+    double vk, dv, ch;
+    ck_assert_int_eq(ctl_row_layer(&S, &W, gamma, ach, chp, &vk, &dv), 1);
+    ck_assert_double_eq_tol(ctl_g(10, vk, NULL) + W.z_rest, 0, 1e-14);
+    ck_assert(dv > 0 && dv < 1e-2);
+    const double w0 = ctl_vrate_row(&S, &W, vk, gamma, ach, chp, &ch) + 5 * vk;
+    ck_assert_double_eq_tol(w0, 0, 1e-9);
+    for (int side = -1; side <= 1; side += 2) {
+        const double v1 = vk + side * dv, v30 = vk + side * 30 * dv;
+        const double w1 = ctl_vrate_row(&S, &W, v1, gamma, ach, chp, &ch) + 5 * v1;
+        const double w30 = ctl_vrate_row(&S, &W, v30, gamma, ach, chp, &ch) + 5 * v30;
+        /* x / sqrt(x^2 + 1) at 1 and at 30 */
+        ck_assert_double_eq_tol(w1 / w30, (1 / sqrt(2)) / (30 / sqrt(901)), 0.01);
+    }
+    y[3] = -20; /* xi_{n+1}: z_rest = 19.4 > uM, no v gives z_{n+1} = 0 */
+    ctl_rhs(&S, &W, &in, y, yd);
+    ck_assert_int_eq(ctl_row_layer(&S, &W, gamma, ach, chp, &vk, &dv), 0);
+    teardown();
+    make(CTL_II, CTL_NUSSBAUM, 0.01);
+    memcpy(y, Y, sizeof y);
+    ctl_rhs(&S, &W, &in, y, yd);
+    ck_assert_int_eq(ctl_row_layer(&S, &W, gamma, ach, chp, &vk, &dv), 0);
+    teardown();
+}
+END_TEST
+
 START_TEST(initial_state)
 {
     make(CTL_II, CTL_BOUNDING, 0.01);
@@ -197,6 +235,7 @@ int main(void)
     tcase_add_test(tc, section3_by_hand);
     tcase_add_test(tc, lyapunov_and_nussbaum);
     tcase_add_test(tc, exact_last_step_derivatives);
+    tcase_add_test(tc, row_layer);
     tcase_add_test(tc, initial_state);
     suite_add_tcase(s, tc);
     return run_suite(s);

@@ -26,6 +26,10 @@ cfii_status cl_initial(cl_model *m, double *y0, cfii_msg *msg);
 
 /* Right-hand side. Returns 0, or 1 when a state or a derivative is not finite
  * (recorded: see cl_bad). Never allocates, never prints. */
+/* The controllers' part of cl_rhs only (their slots of ydot, and the values
+ * cl_vrate_row and cl_row_layer hold): for the actuator-row solves, which
+ * need no plant or disturbance rate. Returns 1 when y is not finite. */
+int cl_prepare_rows(cl_model *m, double t, const double *y, double *ydot);
 int cl_rhs(cl_model *m, double t, const double *y, double *ydot);
 
 /* Describes the last non-finite value cl_rhs met ("derivative of s1.v at t = ..."). */
@@ -60,6 +64,9 @@ size_t cl_v_index(const cl_model *m, size_t j);
  * row of the BDF system, the rest held at the last evaluation (ctl_vrate_row). */
 double cl_vrate_row(const cl_model *m, size_t j, double v, double gamma, double ach, double chp,
                     double *chihat);
+/* The sliding layer of actuator row j along v_j (ctl_row_layer). */
+int cl_row_layer(const cl_model *m, size_t j, double gamma, double ach, double chp, double *v,
+                 double *dv);
 size_t cl_chihat_index(const cl_model *m, size_t j);
 
 /* Signals, in CSV order: t, plant states, disturbances, then per subsystem
