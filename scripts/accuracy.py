@@ -34,6 +34,18 @@ CASES = [
 ]
 
 
+def spread_runs(path, x0, variants, d):
+    """The tight run of path with the settings x0, then one run per variant (a
+    list of more settings): [(its summary, its largest abs(e_j - e_j tight))]."""
+    _, tight = run_cfii(CFII, path, x0 + ["solver.rtol=1e-11", "solver.atol=1e-13"], d, "tight")
+    cols = [c for c in tight[0] if c.endswith(".e")]
+    out = []
+    for v in variants:
+        data, r = run_cfii(CFII, path, x0 + v, d, "r")
+        out.append((data, max(abs(a[c] - b[c]) for a, b in zip(r, tight) for c in cols)))
+    return out
+
+
 def main():
     out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "docs", "accuracy.md")
     rows = ["| scenario | rtol | coef | v_scale | status | steps | Newton iterations | "
@@ -66,17 +78,14 @@ def main():
                   "largest deviation | runs above 1e-4 |", "|---|---|---|---|---|---|---|"]
         path = os.path.join(ROOT, "scenarios", "example1.yaml")
         res = {}
+        keys = [(r, v, x) for r in ["1e-6", "1e-7"] for v in ["limit", "state"]
+                for x in ["true", "false"]]
         for k in range(25):
             x0 = [f"plant.states.x11.init={0.988 + 0.001 * k:.3f}"]
-            _, tight = run_cfii(CFII, path, x0 + ["solver.rtol=1e-11", "solver.atol=1e-13"], d,
-                                "tight")
-            cols = [c for c in tight[0] if c.endswith(".e")]
-            for rtol, vs, sr in [(r, v, x) for r in ["1e-6", "1e-7"] for v in ["limit", "state"]
-                                 for x in ["true", "false"]]:
-                data, r = run_cfii(CFII, path, x0 + [f"solver.rtol={rtol}", f"solver.v_scale={vs}",
-                                                     f"solver.saturation_restart={sr}"], d, "r")
-                dev = max(abs(a[c] - b[c]) for a, b in zip(r, tight) for c in cols)
-                res.setdefault((rtol, vs, sr), []).append((dev, data["solver"]["steps"]))
+            runs = spread_runs(path, x0, [[f"solver.rtol={r}", f"solver.v_scale={v}",
+                                           f"solver.saturation_restart={x}"] for r, v, x in keys], d)
+            for key, (data, dev) in zip(keys, runs):
+                res.setdefault(key, []).append((dev, data["solver"]["steps"]))
         for (rtol, vs, sr), v in res.items():
             devs = sorted(x[0] for x in v)
             spread.append(f"| {rtol} | {vs} | {sr} | {statistics.mean(x[1] for x in v):.0f} | "
@@ -89,13 +98,9 @@ def main():
         wres = {}
         for k in range(61):
             x0 = [f"plant.states.x11.init={0.970 + 0.001 * k:.3f}"]
-            _, tight = run_cfii(CFII, path, x0 + ["solver.rtol=1e-11", "solver.atol=1e-13"], d,
-                                "tight")
-            cols = [c for c in tight[0] if c.endswith(".e")]
-            for rtol in ["1e-6", "1e-7"]:
-                _, r = run_cfii(CFII, path, x0 + [f"solver.rtol={rtol}"], d, "r")
-                wres.setdefault(rtol, []).append(
-                    max(abs(a[c] - b[c]) for a, b in zip(r, tight) for c in cols))
+            runs = spread_runs(path, x0, [["solver.rtol=1e-6"], ["solver.rtol=1e-7"]], d)
+            for rtol, (_, dev) in zip(["1e-6", "1e-7"], runs):
+                wres.setdefault(rtol, []).append(dev)
         for rtol, devs in wres.items():
             devs.sort()
             wide.append(f"| {rtol} | {statistics.median(devs):.1e} | "
