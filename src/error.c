@@ -1,10 +1,12 @@
 /*
  * error.c: status names, message formatting, the warning list, and where an
- * output file is written (cfii_output_names).
+ * output file is written and given its final name (cfii_output_names,
+ * cfii_output_commit).
  */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include "cfii/error.h"
 
+#include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -113,6 +115,12 @@ cfii_status cfii_output_names(const char *path, char **final, char **partial, in
     *partial = p;
     *in_place = direct;
     return CFII_OK;
+}
+
+int cfii_output_commit(const char *partial, const char *final)
+{
+    if (unlink(final) && errno != ENOENT) return -1;
+    return rename(partial, final);
 }
 
 double cfii_now(void)

@@ -410,7 +410,7 @@ cfii_status out_close(out_run *r, out_end how, cfii_msg *msg)
         return rc;
     }
     if (how == OUT_COMMIT) {
-        if (rename(r->partial_name, r->final_name)) {
+        if (cfii_output_commit(r->partial_name, r->final_name)) {
             cfii_msgf(msg, "cannot rename %s to %s: %s", r->partial_name, r->final_name,
                       strerror(errno));
             remove(r->partial_name);
@@ -569,7 +569,7 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
     fprintf(f, "}\n}\n");
     int bad = ferror(f);
     bad |= fclose(f) != 0;
-    if (bad || (!in_place && rename(tmp, final))) {
+    if (bad || (!in_place && cfii_output_commit(tmp, final))) {
         cfii_msgf(msg, "cannot write %s: %s", path, strerror(errno));
         if (!in_place) remove(tmp);
         free(tmp);

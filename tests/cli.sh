@@ -15,6 +15,13 @@ if [ "$(tail -n 1 "$dir/e1.csv" | cut -d, -f1)" = 20 ]; then ok; else bad "last 
 if grep -q '"status": "ok"' "$dir/e1.json" && grep -q '"scenario_sha256": "[0-9a-f]\{64\}"' "$dir/e1.json"; then ok; else bad "summary: $(head -c 300 "$dir/e1.json")"; fi
 if python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['subsystems']['s1']['max_abs_e_after_settle'] <= 0.02 and d['solver']['steps'] > 0" "$dir/e1.json"; then ok; else bad "summary metrics"; fi
 [ -e "$dir/e1.csv.partial" ] && bad "partial file left behind" || ok
+# A rerun replaces the outputs as new files: the old ones are removed, never
+# written in place (a hard link to the old CSV keeps its old rows).
+ln "$dir/e1.csv" "$dir/e1-old.csv"
+expect 0 "rerun example1 over its outputs" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/e1.csv" --summary "$dir/e1.json" -q --set time.end=1
+[ "$(wc -l <"$dir/e1.csv")" = 102 ] && [ "$(wc -l <"$dir/e1-old.csv")" = 2002 ] && grep -q '"t_end": 1,' "$dir/e1.json" && ok || bad "rerun: $(wc -l <"$dir/e1.csv") and $(wc -l <"$dir/e1-old.csv") lines"
+[ ! -e "$dir/e1.csv.partial" ] && [ ! -e "$dir/e1.json.partial" ] && ok || bad "partial file left behind by the rerun"
+expect 0 "run example1 again" "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/e1.csv" --summary "$dir/e1.json" -q
 
 # A device as the output is written in place, a symbolic link to a file
 # through its target: a rename would replace either (as root, cfii -o

@@ -58,6 +58,15 @@ char *cfii_join(const char *a, const char *sep, const char *b);
  * written directly, never renamed over. Both are new strings. */
 cfii_status cfii_output_names(const char *path, char **final, char **partial, int *in_place);
 
+/* Gives the complete output partial its final name: removes final, then
+ * renames partial to it. Renaming over an existing file would make ext4
+ * (auto_da_alloc, its default) write the new file's data out before the
+ * rename returns: 1 to 2.7 ms for Example 1's CSV on this project's machine,
+ * a tenth of the run. A crash in between leaves the complete partial and no
+ * final file. Returns 0, or -1 with errno set (final untouched on a failed
+ * removal other than ENOENT). */
+int cfii_output_commit(const char *partial, const char *final);
+
 /* Seconds of a monotonic clock. */
 double cfii_now(void);
 
