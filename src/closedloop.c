@@ -396,10 +396,10 @@ double cl_vrate_row(const cl_model *m, size_t j, double v, double gamma, double 
     return ctl_vrate_row(&b->ctl, &b->work, v, gamma, ach, chp, chihat);
 }
 
-int cl_row_layer(const cl_model *m, size_t j, double gamma, double ach, double chp, double *v,
-                 double *dv)
+int cl_row_layer(const cl_model *m, size_t j, double gamma, double ach, double chp, double vlo,
+                 double vhi, double *v, double *dv)
 {
-    return ctl_row_layer(&m->subs[j].ctl, &m->subs[j].work, gamma, ach, chp, v, dv);
+    return ctl_row_layer(&m->subs[j].ctl, &m->subs[j].work, gamma, ach, chp, vlo, vhi, v, dv);
 }
 
 size_t cl_chihat_index(const cl_model *m, size_t j)

@@ -320,17 +320,18 @@ double ctl_vrate_row(const ctl_sub *s, const ctl_work *w, double v, double gamma
 }
 
 int ctl_row_layer(const ctl_sub *s, const ctl_work *w, double gamma, double ach, double chp,
-                  double *v, double *dv)
+                  double vlo, double vhi, double *v, double *dv)
 {
     if (s->last_step == CTL_NUSSBAUM || !(fabs(w->z_rest) < s->uM)) return 0;
-    const double vk = s->uM * atanh(-w->z_rest / s->uM);
-    double chi, a, b;
-    ctl_g(s->uM, vk, &chi);
+    const double r = -w->z_rest / s->uM, vk = s->uM * atanh(r);
+    if (!(vk > vlo && vk < vhi)) return 0;
+    const double chi = 1 - r * r; /* g'(vk), as tanh(vk / uM) = r */
     const double wbar = last_wbar(s, w, 0, chi, vk);
+    double a, b;
     chihat_rate(s, 0, wbar, &a, &b);
     const double chihat = chp + (gamma * (a + b * chp) - ach) / (1 - gamma * b);
     const double slope = fabs(chihat * wbar) * chi; /* of chihat wbar z_{n+1} in v */
-    if (!(slope > 0) || !isfinite(vk)) return 0;
+    if (!(slope > 0)) return 0;
     *v = vk;
     *dv = s->vartheta / slope;
     return 1;

@@ -308,7 +308,7 @@ static int project(pn *p, N_Vector ycor, void *cvode)
          * (up to 39 steps a row were seen); on either side of the cuts
          * it is smooth. */
         double vk, dvk;
-        if (cl_row_layer(m, j, gamma, ach, chp, &vk, &dvk) && hi - lo > 8 * dvk) {
+        if (cl_row_layer(m, j, gamma, ach, chp, vp + lo, vp + hi, &vk, &dvk) && hi - lo > 8 * dvk) {
             const double cut[3] = {vk - vp, vk - vp - dvk, vk - vp + dvk};
             for (int q = 0; q < 3; q++) {
                 if (!(cut[q] > lo && cut[q] < hi)) continue;

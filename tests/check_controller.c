@@ -189,9 +189,13 @@ START_TEST(row_layer)
     ctl_rhs(&S, &W, &in, y, yd);
     const double gamma = 0.02, ach = 0.003, chp = y[1];
     double vk, dv, ch;
-    ck_assert_int_eq(ctl_row_layer(&S, &W, gamma, ach, chp, &vk, &dv), 1);
+    ck_assert_int_eq(ctl_row_layer(&S, &W, gamma, ach, chp, -INFINITY, INFINITY, &vk, &dv), 1);
     ck_assert_double_eq_tol(ctl_g(10, vk, NULL) + W.z_rest, 0, 1e-14);
     ck_assert(dv > 0 && dv < 1e-2);
+    /* outside the bracket given: none */
+    double vk2, dv2;
+    ck_assert_int_eq(ctl_row_layer(&S, &W, gamma, ach, chp, vk + dv, INFINITY, &vk2, &dv2), 0);
+    ck_assert_int_eq(ctl_row_layer(&S, &W, gamma, ach, chp, -INFINITY, vk - dv, &vk2, &dv2), 0);
     const double w0 = ctl_vrate_row(&S, &W, vk, gamma, ach, chp, &ch) + 5 * vk;
     ck_assert_double_eq_tol(w0, 0, 1e-9);
     for (int side = -1; side <= 1; side += 2) {
@@ -203,12 +207,12 @@ START_TEST(row_layer)
     }
     y[3] = -20; /* xi_{n+1}: z_rest = 19.4 > uM, no v gives z_{n+1} = 0 */
     ctl_rhs(&S, &W, &in, y, yd);
-    ck_assert_int_eq(ctl_row_layer(&S, &W, gamma, ach, chp, &vk, &dv), 0);
+    ck_assert_int_eq(ctl_row_layer(&S, &W, gamma, ach, chp, -INFINITY, INFINITY, &vk, &dv), 0);
     teardown();
     make(CTL_II, CTL_NUSSBAUM, 0.01);
     memcpy(y, Y, sizeof y);
     ctl_rhs(&S, &W, &in, y, yd);
-    ck_assert_int_eq(ctl_row_layer(&S, &W, gamma, ach, chp, &vk, &dv), 0);
+    ck_assert_int_eq(ctl_row_layer(&S, &W, gamma, ach, chp, -INFINITY, INFINITY, &vk, &dv), 0);
     teardown();
 }
 END_TEST

@@ -65,8 +65,8 @@ size_t cl_v_index(const cl_model *m, size_t j);
 double cl_vrate_row(const cl_model *m, size_t j, double v, double gamma, double ach, double chp,
                     double *chihat);
 /* The sliding layer of actuator row j along v_j (ctl_row_layer). */
-int cl_row_layer(const cl_model *m, size_t j, double gamma, double ach, double chp, double *v,
-                 double *dv);
+int cl_row_layer(const cl_model *m, size_t j, double gamma, double ach, double chp, double vlo,
+                 double vhi, double *v, double *dv);
 size_t cl_chihat_index(const cl_model *m, size_t j);
 
 /* Signals, in CSV order: t, plant states, disturbances, then per subsystem

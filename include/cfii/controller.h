@@ -115,10 +115,11 @@ double ctl_vrate_row(const ctl_sub *s, const ctl_work *w, double v, double gamma
  * -a x / sqrt(x^2 + 1) with a = chihat wbar and x = a z_{n+1} / vartheta, a
  * step of height 2|a| and width vartheta / |a| in z_{n+1} about z_{n+1} = 0.
  * Returns 1 with *v the v where z_{n+1} = 0 (the rest held at the last
- * evaluation) and *dv the layer's half-width in v there, or 0 when there is
- * no such v or no layer (the Nussbaum law). */
+ * evaluation) and *dv the layer's half-width in v there, when that v lies
+ * in (vlo, vhi); 0 when it does not, when there is no such v, or no layer
+ * (the Nussbaum law). */
 int ctl_row_layer(const ctl_sub *s, const ctl_work *w, double gamma, double ach, double chp,
-                  double *v, double *dv);
+                  double vlo, double vhi, double *v, double *dv);
 
 /* v' as a function of v and chihat, everything else held at the last evaluation. */
 double ctl_vrate(const ctl_sub *s, const ctl_work *w, double v, double chihat);
