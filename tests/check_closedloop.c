@@ -359,16 +359,14 @@ END_TEST
 
 int main(void)
 {
-    Suite *s = suite_create("closedloop");
-    TCase *tc = tcase_create("core");
-    tcase_add_test(tc, command_filter_exact);
-    tcase_add_test(tc, initial_state_section5);
-    tcase_add_test(tc, jacobian_matches_difference_quotients);
-    tcase_add_test(tc, grouped_jacobian_equals_column_by_column);
-    tcase_add_test(tc, output_only_signals_are_evaluated_for_the_rows);
-    tcase_add_test(tc, plant_rows_equal_full_rows);
-    tcase_add_test(tc, any_orders_and_sizes);
-    tcase_add_test(tc, non_finite_rate_is_reported);
-    suite_add_tcase(s, tc);
-    return run_suite(s);
+    const TTest *const tests[] = {command_filter_exact,
+                                  initial_state_section5,
+                                  jacobian_matches_difference_quotients,
+                                  grouped_jacobian_equals_column_by_column,
+                                  output_only_signals_are_evaluated_for_the_rows,
+                                  plant_rows_equal_full_rows,
+                                  any_orders_and_sizes,
+                                  non_finite_rate_is_reported,
+                                  NULL};
+    return run_tests("closedloop", "core", NULL, NULL, 0, tests);
 }

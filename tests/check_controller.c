@@ -233,14 +233,12 @@ END_TEST
 
 int main(void)
 {
-    Suite *s = suite_create("controller");
-    TCase *tc = tcase_create("core");
-    tcase_add_test(tc, saturation_model);
-    tcase_add_test(tc, section3_by_hand);
-    tcase_add_test(tc, lyapunov_and_nussbaum);
-    tcase_add_test(tc, exact_last_step_derivatives);
-    tcase_add_test(tc, row_layer);
-    tcase_add_test(tc, initial_state);
-    suite_add_tcase(s, tc);
-    return run_suite(s);
+    const TTest *const tests[] = {saturation_model,
+                                  section3_by_hand,
+                                  lyapunov_and_nussbaum,
+                                  exact_last_step_derivatives,
+                                  row_layer,
+                                  initial_state,
+                                  NULL};
+    return run_tests("controller", "core", NULL, NULL, 0, tests);
 }

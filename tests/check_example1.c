@@ -157,17 +157,14 @@ END_TEST
 
 int main(void)
 {
-    Suite *s = suite_create("example1");
-    TCase *tc = tcase_create("paper");
-    tcase_add_unchecked_fixture(tc, setup, NULL);
-    tcase_add_test(tc, tracking_bound);
-    tcase_add_test(tc, inputs_saturate_within_limits);
-    tcase_add_test(tc, estimates_bounded);
-    tcase_add_test(tc, exact_observer_model_shrinks_residual);
-    tcase_add_test(tc, default_tolerance_matches_tight_run);
-    tcase_add_test(tc, stock_newton_agrees_where_it_finishes);
-    suite_add_tcase(s, tc);
-    int rc = run_suite(s);
+    const TTest *const tests[] = {tracking_bound,
+                                  inputs_saturate_within_limits,
+                                  estimates_bounded,
+                                  exact_observer_model_shrinks_residual,
+                                  default_tolerance_matches_tight_run,
+                                  stock_newton_agrees_where_it_finishes,
+                                  NULL};
+    int rc = run_tests("example1", "paper", setup, NULL, 1, tests);
     run_result_free(&base);
     return rc;
 }

@@ -152,18 +152,15 @@ END_TEST
 
 int main(void)
 {
-    Suite *s = suite_create("expr");
-    TCase *tc = tcase_create("core");
-    tcase_add_checked_fixture(tc, setup, teardown);
-    tcase_add_test(tc, binds_by_pointer);
-    tcase_add_test(tc, lists_only_used_names);
-    tcase_add_test(tc, lists_each_name_once_in_order);
-    tcase_add_test(tc, unknown_name_is_named);
-    tcase_add_test(tc, syntax_error_is_reported);
-    tcase_add_test(tc, invisible_class_is_refused);
-    tcase_add_test(tc, names_are_checked);
-    tcase_add_test(tc, evaluation_follows_every_change);
-    tcase_add_test(tc, division_by_zero_is_not_finite);
-    suite_add_tcase(s, tc);
-    return run_suite(s);
+    const TTest *const tests[] = {binds_by_pointer,
+                                  lists_only_used_names,
+                                  lists_each_name_once_in_order,
+                                  unknown_name_is_named,
+                                  syntax_error_is_reported,
+                                  invisible_class_is_refused,
+                                  names_are_checked,
+                                  evaluation_follows_every_change,
+                                  division_by_zero_is_not_finite,
+                                  NULL};
+    return run_tests("expr", "core", setup, teardown, 0, tests);
 }

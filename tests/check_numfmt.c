@@ -106,11 +106,7 @@ END_TEST
 
 int main(void)
 {
-    Suite *s = suite_create("numfmt");
-    TCase *tc = tcase_create("core");
-    tcase_add_test(tc, random_bit_patterns);
-    tcase_add_test(tc, short_decimals_and_ties);
-    tcase_add_test(tc, special_values);
-    suite_add_tcase(s, tc);
-    return run_suite(s);
+    const TTest *const tests[] = {random_bit_patterns, short_decimals_and_ties, special_values,
+                                  NULL};
+    return run_tests("numfmt", "core", NULL, NULL, 0, tests);
 }

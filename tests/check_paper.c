@@ -177,13 +177,8 @@ END_TEST
 
 int main(void)
 {
-    Suite *s = suite_create("paper");
-    TCase *tc = tcase_create("comparisons");
-    tcase_add_test(tc, nussbaum_example1);
-    tcase_add_test(tc, identity_inertia_is_bit_for_bit);
-    tcase_add_test(tc, random_spd_inertia_tracks);
-    tcase_add_test(tc, usv_controller2_ii);
-    tcase_add_test(tc, usv_controller1_lyapunov);
-    suite_add_tcase(s, tc);
-    return run_suite(s);
+    const TTest *const tests[] = {nussbaum_example1,         identity_inertia_is_bit_for_bit,
+                                  random_spd_inertia_tracks, usv_controller2_ii,
+                                  usv_controller1_lyapunov,  NULL};
+    return run_tests("paper", "comparisons", NULL, NULL, 0, tests);
 }

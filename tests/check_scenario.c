@@ -217,15 +217,13 @@ END_TEST
 
 int main(void)
 {
-    Suite *s = suite_create("scenario");
-    TCase *tc = tcase_create("core");
-    tcase_add_test(tc, bad_catalogue);
-    tcase_add_test(tc, missing_file_and_directory);
-    tcase_add_test(tc, set_parsing);
-    tcase_add_test(tc, set_application);
-    tcase_add_test(tc, set_errors_point_at_the_override);
-    tcase_add_test(tc, hurwitz_warnings);
-    tcase_add_test(tc, defaults_and_gain_lists);
-    suite_add_tcase(s, tc);
-    return run_suite(s);
+    const TTest *const tests[] = {bad_catalogue,
+                                  missing_file_and_directory,
+                                  set_parsing,
+                                  set_application,
+                                  set_errors_point_at_the_override,
+                                  hurwitz_warnings,
+                                  defaults_and_gain_lists,
+                                  NULL};
+    return run_tests("scenario", "core", NULL, NULL, 0, tests);
 }

@@ -181,13 +181,11 @@ END_TEST
 
 int main(void)
 {
-    Suite *s = suite_create("sweep");
-    TCase *tc = tcase_create("expansion");
-    tcase_add_test(tc, grid_product_in_order);
-    tcase_add_test(tc, random_draws_repeatable_and_in_range);
-    tcase_add_test(tc, list_lines_times_grid);
-    tcase_add_test(tc, shards_partition_the_sweep);
-    tcase_add_test(tc, bad_axes);
-    suite_add_tcase(s, tc);
-    return run_suite(s);
+    const TTest *const tests[] = {grid_product_in_order,
+                                  random_draws_repeatable_and_in_range,
+                                  list_lines_times_grid,
+                                  shards_partition_the_sweep,
+                                  bad_axes,
+                                  NULL};
+    return run_tests("sweep", "expansion", NULL, NULL, 0, tests);
 }

@@ -119,3 +119,20 @@ int run_suite(Suite *s)
     srunner_free(sr);
     return failed ? 1 : 0;
 }
+
+int run_tests(const char *suite, const char *tcase, void (*setup)(void), void (*teardown)(void),
+              int once, const TTest *const *tests)
+{
+    Suite *s = suite_create(suite);
+    TCase *tc = tcase_create(tcase);
+    if (setup || teardown) {
+        if (once)
+            tcase_add_unchecked_fixture(tc, setup, teardown);
+        else
+            tcase_add_checked_fixture(tc, setup, teardown);
+    }
+    for (size_t i = 0; tests[i]; i++)
+        tcase_add_test(tc, tests[i]);
+    suite_add_tcase(s, tc);
+    return run_suite(s);
+}

@@ -35,6 +35,13 @@ double run_at(const run_result *r, size_t row, long col);
 struct Suite;
 int run_suite(struct Suite *s);
 
+/* A suite of one test case, tests (NULL-ended) with the fixture setup and
+ * teardown (either may be NULL; once: run them once around all the tests,
+ * not around each), run by run_suite; returns its exit status. */
+struct TTest;
+int run_tests(const char *suite, const char *tcase, void (*setup)(void), void (*teardown)(void),
+              int once, const struct TTest *const *tests);
+
 /* Loads a scenario with overrides and builds its closed loop, asserting
  * both; *s receives the scenario (scn_free it after cl_free). */
 cl_model *build_model(const char *path, char *const *sets, size_t nsets, scn_scenario **s);
