@@ -27,6 +27,7 @@
 # CFII_MARCH to choose: CFII_MARCH=x86-64 (any x86-64, e.g. for a cluster
 # whose nodes are older than the machine that builds), or another -march
 # value. Not AVX-512 (-march=native here): valgrind 3.19 cannot run it.
+#   scripts/build-deps.sh [--fuzz]
 set -euo pipefail
 top=$(cd "$(dirname "$0")/.." && pwd)
 march=${CFII_MARCH:-auto}
@@ -132,5 +133,29 @@ if ! up_to_date muparser; then
     else
         echo "cfii: could not fetch the muparser source; the system's libmuparser will be used" >&2
         rm -rf "$work"
+    fi
+fi
+
+# --fuzz: muparser once more, compiled with clang under AddressSanitizer
+# (.deps/muparser-asan) for scripts/fuzz.sh, so that the fuzzers also see
+# memory errors inside muparser: its mupGetErrorMsg writes past its 2048-byte
+# buffer for a long expression, which an uninstrumented build lets corrupt
+# memory unseen until a crash at exit.
+if [ "${1:-}" = --fuzz ]; then
+    stamp="asan"
+    if ! up_to_date muparser-asan; then
+        work="$top/.deps/muparser-asan-src"
+        if fetch "$work" muparser=2.3.3-0.1; then
+            tar -C "$work" -xf "$work"/muparser_2.3.3.orig.tar.gz
+            src=$(find "$work" -maxdepth 1 -type d -name 'muparser-2.3.3*' | head -n 1)
+            echo "cfii: building muparser (AddressSanitizer) into .deps/muparser-asan"
+            build muparser-asan "$src" "$work" -DENABLE_OPENMP=OFF -DENABLE_SAMPLES=OFF \
+                -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+                -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g -fno-omit-frame-pointer \
+-fsanitize=address,fuzzer-no-link"
+        else
+            echo "cfii: could not fetch the muparser source; fuzzing with an uninstrumented muparser" >&2
+            rm -rf "$work"
+        fi
     fi
 fi

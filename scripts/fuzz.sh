@@ -5,7 +5,8 @@
 # every scenario in scenarios/ and tests/data/ (the bad ones too). A crash, a
 # hang or a sanitizer report stops it with a non-zero status; the input is in
 # build-fuzz/artifacts/: add it to tests/data/bad/ as a regression file and fix
-# the cause.
+# the cause. muparser is linked compiled under AddressSanitizer too
+# (scripts/build-deps.sh --fuzz), so that memory errors inside it show.
 #   scripts/fuzz.sh [SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,9 +18,13 @@ if ! command -v clang >/dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux/l
     [ "$(id -u)" = 0 ] || sudo=sudo
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends clang libclang-rt-14-dev >/dev/null
 fi
-scripts/build-deps.sh
+scripts/build-deps.sh --fuzz
+# muparser under AddressSanitizer too when build-deps.sh could build it.
+mup=()
+[ -f .deps/muparser-asan/lib/cmake/muparser/muparserConfig.cmake ] &&
+    mup=(-Dmuparser_DIR="$PWD/.deps/muparser-asan/lib/cmake/muparser")
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCFII_FUZZ=ON \
-    -DBUILD_TESTING=OFF >/dev/null
+    -DBUILD_TESTING=OFF "${mup[@]}" >/dev/null
 cmake --build build-fuzz -j"$(nproc)" --target fuzz_scenario fuzz_expr >/dev/null
 corpus=build-fuzz/corpus
 mkdir -p "$corpus/scenario" "$corpus/expr" build-fuzz/artifacts

@@ -24,6 +24,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* muparser's message buffer (s_tmpOutBuf of muParserDLL.cpp), and the longest
+ * expression whose message fits it: its longest message template is 88
+ * characters, with one token of the expression and a position. */
+#define MUP_MSG_BUF 2048
+#define MUP_MSG_SAFE (MUP_MSG_BUF - 128)
+
 typedef struct sym {
     char *name;
     double *ptr;
@@ -269,8 +275,19 @@ cfii_status expr_compile(const char *src, const expr_symtab *st, unsigned allowe
         goto out;
     }
     if (mupError(e->h)) {
-        const char *m = mupGetErrorMsg(e->h);
-        cfii_msgf(msg, "in expression '%s': %s", src, m && *m ? m : "syntax error");
+        /* mupGetErrorMsg copies the message, which quotes a token of the
+         * expression, into a static buffer of MUP_MSG_BUF characters without
+         * a bound: a longer expression gets muparser's error code and position
+         * instead, or it would overwrite muparser's memory. */
+        if (strlen(src) <= MUP_MSG_SAFE) {
+            const char *m = mupGetErrorMsg(e->h);
+            cfii_msgf(msg, "in expression '%s': %s", src, m && *m ? m : "syntax error");
+        } else {
+            cfii_msgf(msg,
+                      "in expression '%.60s...' (%zu characters): syntax error at position %d "
+                      "(muparser error %d)",
+                      src, strlen(src), (int)mupGetErrorPos(e->h), (int)mupGetErrorCode(e->h));
+        }
         goto out;
     }
     /* muparser's own list (mupGetExprVar) is in name order and parses the

@@ -275,6 +275,7 @@ static int cmp_named(const void *a, const void *b)
  * large mappings stay fast). */
 static cfii_status check_named_map(rd *r, yaml_node_t *n, const char *what)
 {
+    if (!n) return no_value(r, what);
     if (n->type != YAML_MAPPING_NODE)
         return err(r, n, "%s must be a mapping of names, not %s", what, type_name(n));
     size_t m = map_len(n), dup = 0, first = 0;
@@ -440,6 +441,14 @@ static cfii_status get_square(rd *r, yaml_node_t *n, const char *what, int *dim,
     return CFII_OK;
 }
 
+/* Frees n expressions and their array. */
+static void exprs_free(scn_expr *v, size_t n)
+{
+    for (size_t i = 0; v && i < n; i++)
+        free(v[i].src);
+    free(v);
+}
+
 static cfii_status get_exprlist(rd *r, yaml_node_t *n, const char *what, int *len, scn_expr **out)
 {
     size_t m = 0;
@@ -455,9 +464,7 @@ static cfii_status get_exprlist(rd *r, yaml_node_t *n, const char *what, int *le
         rc = get_expr(r, seq_item(r, n, i), w, &v[i]);
     }
     if (rc) {
-        for (size_t i = 0; i < m; i++)
-            free(v[i].src);
-        free(v);
+        exprs_free(v, m);
         return rc;
     }
     *len = (int)m;
@@ -860,9 +867,14 @@ static cfii_status read_dist(rd *r, yaml_node_t *k, yaml_node_t *v, scn_dist *d)
             return CFII_ENOMEM;
         }
         if (vals[3]) {
-            if ((rc = get_exprlist(r, vals[3], "varpi", &len, &d->varpi))) return rc;
-            if (len != d->r)
+            /* Kept only at the right length: dist_free frees r entries. */
+            scn_expr *varpi = NULL;
+            if ((rc = get_exprlist(r, vals[3], "varpi", &len, &varpi))) return rc;
+            if (len != d->r) {
+                exprs_free(varpi, (size_t)len);
                 return err(r, vals[3], "varpi has %d entries, but W is %dx%d", len, d->r, d->r);
+            }
+            d->varpi = varpi;
         }
         return CFII_OK;
     }

@@ -1,6 +1,7 @@
 /* check_expr.c: expression compilation and binding (expr.c). */
 #include <check.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "cfii/expr.h"
@@ -84,6 +85,20 @@ START_TEST(syntax_error_is_reported)
     ck_assert_msg(strstr(m.text, "x + (2*"), "%s", m.text);
     ck_assert_int_eq(expr_compile("", st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
     ck_assert_int_eq(expr_compile("sin(x, x)", st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
+    /* Longer than muparser's message buffer (2048): the code and the
+     * position, not muparser's message, which would overrun that buffer. */
+    char *src = malloc(3002);
+    ck_assert_ptr_nonnull(src);
+    for (int i = 0; i < 1500; i++)
+        memcpy(src + 2 * i, "x+", 2);
+    strcpy(src + 3000, "*");
+    ck_assert_int_eq(expr_compile(src, st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
+    ck_assert_msg(strstr(m.text, "(3001 characters): syntax error at position"), "%s", m.text);
+    src[1800] = 0; /* x+x+...x+ : ends in an operator */
+    ck_assert_int_eq(expr_compile(src, st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
+    ck_assert_msg(!strstr(m.text, "characters)") && strstr(m.text, "in expression 'x+x+"), "%s",
+                  m.text);
+    free(src);
 }
 END_TEST
 
