@@ -11,7 +11,10 @@
  *   section 5: initial conditions;
  *   section 6: the right-hand side split in four phases, so that the closed
  *     loop can couple the last channels of all subsystems through the
- *     input-inertia matrix M between them (ctl_rhs runs them with M = I).
+ *     input-inertia matrix M between them (ctl_rhs runs them with M = I);
+ *   and, for the integrator's actuator-row solves, v' of (5) along v with the
+ *   rest held (ctl_vrate_row) and where the bounding law (39) has its
+ *   sliding layer along v (ctl_row_layer).
  */
 #include "cfii/controller.h"
 

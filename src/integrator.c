@@ -14,7 +14,8 @@
  *    solved exactly for v_j by a bracketed scalar root find, holding the other
  *    components but chihat_j, whose row is affine in it and is solved with
  *    v_j. Along v_j only g, chi, z_{n+1} and wbar change, so the scalar
- *    residual is cheap (cl_vrate_row). The converged point is still the BDF
+ *    residual is cheap (cl_vrate_row); a bracket many sliding layers wide is
+ *    first cut at the layer (cl_row_layer). The converged point is still the BDF
  *    solution; only the path of the iteration changes, and a Newton iterate
  *    can no longer overshoot across the thin sliding layer of (39).
  * `solver.newton: stock` gives CVODE's own Newton solver instead. Where an
