@@ -29,6 +29,13 @@
 # value. Not AVX-512 (-march=native here): valgrind 3.19 cannot run it.
 #   scripts/build-deps.sh [--fuzz]
 set -euo pipefail
+case "${1:-}" in
+"" | --fuzz) ;;
+*)
+    echo "cfii: build-deps.sh: unknown argument '$1' (usage: scripts/build-deps.sh [--fuzz])" >&2
+    exit 2
+    ;;
+esac
 top=$(cd "$(dirname "$0")/.." && pwd)
 march=${CFII_MARCH:-auto}
 if [ "$march" = auto ]; then
@@ -122,40 +129,36 @@ if ! up_to_date sundials; then
     fi
 fi
 
-if ! up_to_date muparser; then
-    work="$top/.deps/muparser-src"
+# muparser_from_source NAME WHAT CMAKE_ARGS...: muparser 2.3.3 from Debian's
+# source into .deps/NAME, unless it is there for this target.
+muparser_from_source() {
+    local name=$1 what=$2
+    shift 2
+    up_to_date "$name" && return 0
+    local work="$top/.deps/$name-src"
     if fetch "$work" muparser=2.3.3-0.1; then
         tar -C "$work" -xf "$work"/muparser_2.3.3.orig.tar.gz
+        local src
         src=$(find "$work" -maxdepth 1 -type d -name 'muparser-2.3.3*' | head -n 1)
-        echo "cfii: building muparser ($stamp, static, without OpenMP) into .deps/muparser"
-        build muparser "$src" "$work" -DENABLE_OPENMP=OFF -DENABLE_SAMPLES=OFF \
-            -DCMAKE_CXX_FLAGS_RELEASE="$opt"
+        echo "cfii: building muparser ($what) into .deps/$name"
+        build "$name" "$src" "$work" -DENABLE_OPENMP=OFF -DENABLE_SAMPLES=OFF "$@"
     else
-        echo "cfii: could not fetch the muparser source; the system's libmuparser will be used" >&2
+        echo "cfii: could not fetch the muparser source; $what: not built" >&2
         rm -rf "$work"
     fi
-fi
+}
+
+# Without it the system's libmuparser is used.
+muparser_from_source muparser "$stamp, static, without OpenMP" -DCMAKE_CXX_FLAGS_RELEASE="$opt"
 
 # --fuzz: muparser once more, compiled with clang under AddressSanitizer
 # (.deps/muparser-asan) for scripts/fuzz.sh, so that the fuzzers also see
 # memory errors inside muparser: its mupGetErrorMsg writes past its 2048-byte
 # buffer for a long expression, which an uninstrumented build lets corrupt
-# memory unseen until a crash at exit.
+# memory unseen until a crash at exit. Without it the fuzzers use the other.
 if [ "${1:-}" = --fuzz ]; then
     stamp="asan"
-    if ! up_to_date muparser-asan; then
-        work="$top/.deps/muparser-asan-src"
-        if fetch "$work" muparser=2.3.3-0.1; then
-            tar -C "$work" -xf "$work"/muparser_2.3.3.orig.tar.gz
-            src=$(find "$work" -maxdepth 1 -type d -name 'muparser-2.3.3*' | head -n 1)
-            echo "cfii: building muparser (AddressSanitizer) into .deps/muparser-asan"
-            build muparser-asan "$src" "$work" -DENABLE_OPENMP=OFF -DENABLE_SAMPLES=OFF \
-                -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-                -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g -fno-omit-frame-pointer \
--fsanitize=address,fuzzer-no-link"
-        else
-            echo "cfii: could not fetch the muparser source; fuzzing with an uninstrumented muparser" >&2
-            rm -rf "$work"
-        fi
-    fi
+    muparser_from_source muparser-asan "AddressSanitizer" -DCMAKE_C_COMPILER=clang \
+        -DCMAKE_CXX_COMPILER=clang++ \
+        -DCMAKE_CXX_FLAGS_RELEASE="-O1 -g -fno-omit-frame-pointer -fsanitize=address,fuzzer-no-link"
 fi

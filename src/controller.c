@@ -313,12 +313,21 @@ static double last_terms(const ctl_sub *s, const ctl_work *w, double v, double *
     return z;
 }
 
+/* chihat from its own row of the BDF system, ach + (chihat - chp) - gamma
+ * chihat' = 0, which is affine in chihat, at z = z_{n+1} and wbar. */
+static double row_chihat(const ctl_sub *s, double z, double wbar, double gamma, double ach,
+                         double chp)
+{
+    double a, b;
+    chihat_rate(s, z, wbar, &a, &b);
+    return chp + (gamma * (a + b * chp) - ach) / (1 - gamma * b);
+}
+
 double ctl_vrate_row(const ctl_sub *s, const ctl_work *w, double v, double gamma, double ach,
                      double chp, double *chihat)
 {
-    double wbar, a, b, z = last_terms(s, w, v, &wbar);
-    chihat_rate(s, z, wbar, &a, &b);
-    *chihat = chp + (gamma * (a + b * chp) - ach) / (1 - gamma * b);
+    double wbar, z = last_terms(s, w, v, &wbar);
+    *chihat = row_chihat(s, z, wbar, gamma, ach, chp);
     return -s->h * v + last_w(s, z, wbar, *chihat);
 }
 
@@ -330,9 +339,7 @@ int ctl_row_layer(const ctl_sub *s, const ctl_work *w, double gamma, double ach,
     if (!(vk > vlo && vk < vhi)) return 0;
     const double chi = 1 - r * r; /* g'(vk), as tanh(vk / uM) = r */
     const double wbar = last_wbar(s, w, 0, chi, vk);
-    double a, b;
-    chihat_rate(s, 0, wbar, &a, &b);
-    const double chihat = chp + (gamma * (a + b * chp) - ach) / (1 - gamma * b);
+    const double chihat = row_chihat(s, 0, wbar, gamma, ach, chp);
     const double slope = fabs(chihat * wbar) * chi; /* of chihat wbar z_{n+1} in v */
     if (!(slope > 0)) return 0;
     *v = vk;
