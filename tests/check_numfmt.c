@@ -1,7 +1,8 @@
 /* check_numfmt.c: the CSV's numbers (numfmt.cc) against the C library's
- * printf %.*g, byte for byte, on random doubles of every magnitude, on
- * decimal values with few digits (shortest representations that end in a
- * tie), on ties themselves and on the special values. */
+ * printf %.*g, byte for byte, on random doubles of every magnitude and of
+ * the usual ones with their rounding boundaries, on decimal values with few
+ * digits (shortest representations that end in a tie), on ties themselves
+ * and on the special values. */
 #include <check.h>
 #include <math.h>
 #include <stdint.h>
@@ -43,6 +44,32 @@ START_TEST(random_bit_patterns)
         memcpy(&x, &b, sizeof x);
         bad += !same(x, 1 + (int)(next() % 17));
         bad += !same(x, 10);
+    }
+    ck_assert_int_eq(bad, 0);
+}
+END_TEST
+
+START_TEST(csv_magnitudes)
+{
+    /* Random mantissas at binary exponents -60 to 60 (1e-18 to 1e18), where
+     * a CSV's numbers lie and nf_double takes its exact product with 10^k,
+     * and the neighbours of p-digit numbers and of their midpoints there. */
+    long bad = 0;
+    for (int i = 0; i < 400000 && bad < 5; i++) {
+        double x = ldexp(1.0 + (double)(next() >> 12) * 0x1p-52, (int)(next() % 121) - 60);
+        if (next() & 1) x = -x;
+        int prec = 1 + (int)(next() % 15);
+        bad += !same(x, prec);
+        bad += !same(x, 10);
+        /* m / 10^d and m.5 / 10^d rounded to a double: a p-digit number and a
+         * midpoint, each within an ulp of x's rounding boundary. */
+        double m = (double)(next() % 1000000000000000ULL);
+        int d = (int)(next() % 30) - 10;
+        for (int half = 0; half < 2; half++) {
+            double y = (m + 0.5 * half) / pow(10.0, d);
+            for (int s = -1; s <= 1; s++)
+                bad += !same(s ? nextafter(y, s * INFINITY) : y, 1 + (int)(next() % 15));
+        }
     }
     ck_assert_int_eq(bad, 0);
 }
@@ -106,7 +133,7 @@ END_TEST
 
 int main(void)
 {
-    const TTest *const tests[] = {random_bit_patterns, short_decimals_and_ties, special_values,
-                                  NULL};
+    const TTest *const tests[] = {random_bit_patterns, csv_magnitudes, short_decimals_and_ties,
+                                  special_values, NULL};
     return run_tests("numfmt", "core", NULL, NULL, 0, tests);
 }
