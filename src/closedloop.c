@@ -441,8 +441,17 @@ static void fill_row(cl_model *m, const double *y, double *row)
 
 int cl_signals(cl_model *m, double t, const double *y, double *row)
 {
-    if (cl_rhs(m, t, y, m->scratch)) return 1;
+    /* The values need the controllers' part only; the rates, which no
+     * column shows, are evaluated when a value is not finite, to name the
+     * culprit as cl_rhs does. */
+    if (cl_prepare_rows(m, t, y, m->scratch)) return 1;
     fill_row(m, y, row);
+    for (size_t c = 0; c < m->ncol; c++)
+        if (!isfinite(row[c])) {
+            if (cl_rhs(m, t, y, m->scratch)) return 1;
+            fill_row(m, y, row);
+            break;
+        }
     return 0;
 }
 
