@@ -6,8 +6,9 @@
 # more than an add), but the count is exact and the same on every machine.
 # The expressions' share is their evaluation (expr_eval: the memo and
 # muparser's mupEval) wherever it is called: plant rates, regressors,
-# references, signals. The CSV's rows are formatted in a thread of their
-# own; callgrind counts both threads.
+# references, signals. A run with a CSV takes its output rows (signals,
+# metrics, formatting) in a thread of its own, which builds a closed loop of
+# its own for them; callgrind counts both threads, and both builds.
 #   scripts/profile.sh [SCENARIO] [--set PATH=VALUE]...
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -39,15 +40,16 @@ for m in re.finditer(r"^\s*([\d,]+) \([\d. ]+%\)\s+(\S.*)$", text, re.M):
 parts = [
     ("whole run", None),
     ("  loading the scenario (scn_load)", "scn_load"),
-    ("  building the closed loop (cl_build)", "cl_build"),
+    ("  building the closed loops (cl_build, both threads)", "cl_build"),
     ("  integration (integ_run)", "integ_run"),
     ("    the Newton iterations, all in (pn_solve)", "pn_solve"),
     ("    right-hand sides asked by CVODE (rhs_fn)", "rhs_fn"),
     ("    Jacobians (cl_jac)", "cl_jac"),
     ("    Newton-matrix setups (SUNLinSolSetup)", "SUNLinSolSetup"),
     ("    linear solves (SUNLinSolSolve)", "SUNLinSolSolve"),
-    ("    output rows: signals, metrics (on_output)", "on_output"),
-    ("  CSV rows, in the writer thread (writer_main)", "writer_main"),
+    ("    output rows, handed to the writer (on_output)", "on_output"),
+    ("  output rows in the writer thread (writer_main)", "writer_main"),
+    ("    their signals (cl_signals)", "cl_signals"),
     ("  all right-hand sides (cl_rhs)", "cl_rhs"),
     ("  expressions (expr_eval, with muparser's mupEval)", "expr_eval"),
 ]

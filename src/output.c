@@ -5,12 +5,18 @@
  * ISE of e, RMS of e after the settle time, control energy of u; the time
  * saturated counts the output intervals that start with |v| >= uM.
  *
- * The CSV's rows are formatted and written by a thread of their own, so that
- * a run's formatting overlaps its integration: out_row copies each row's
- * numbers into one of NCHUNK blocks of CHUNK_ROWS rows and hands a full
- * block over; the writer takes the blocks in order. out_close hands over
- * the last rows and waits for the writer, so a closed CSV, partial or final,
- * holds every row given to out_row, whole.
+ * A run with a CSV hands its rows to a thread of their own, so that their
+ * signals, metrics and formatting overlap the integration: out_row copies
+ * t and the state of each row into one of NCHUNK blocks of CHUNK_ROWS rows
+ * and hands a full block over; the writer takes the blocks in order,
+ * evaluates each row's signals on a closed loop of its own (built from the
+ * same scenario when it starts), adds the row to the metrics and bounds and
+ * writes it. A row whose signals are not finite ends the CSV before it; the
+ * run's thread learns of it at its next row, and out_close reports it.
+ * out_close hands over the last rows and waits for the writer, so a closed
+ * CSV, partial or final, holds every row given to out_row up to the first
+ * bad one, whole. A run without a CSV (a sweep's) takes its rows in its own
+ * thread, without the controller where no bound needs it.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "cfii/output.h"
@@ -22,13 +28,15 @@
 #include <math.h>
 #include <pthread.h>
 #include <signal.h>
+#include <stdatomic.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #define NCHUNK 4
 #define CHUNK_ROWS 128
 
-/* The CSV writer thread and its blocks of rows (nsel numbers each). */
+/* The CSV writer thread and its blocks of rows (t and the ny states each). */
 typedef struct writer {
     pthread_t thread;
     pthread_mutex_t mu;
@@ -40,9 +48,18 @@ typedef struct writer {
     int done;   /* no more blocks */
     int err;    /* errno of the first failed write, or 0 */
     FILE *f;
-    size_t nsel;
+    size_t nsel, ny;
     int precision;
-    char *line; /* one CSV row: nsel numbers of at most NF_MAX bytes and separators */
+    char *line;        /* one CSV row: nsel numbers of at most NF_MAX bytes and separators */
+    struct out_run *r; /* its rows' metrics and bounds: the writer's until it stops */
+    cl_model *m;       /* the writer's own closed loop, for the signals */
+    double *row;       /* the signals of one row */
+    /* CFII_ESOLVER (a row's signals not finite) or CFII_ENOMEM (no closed
+     * loop): the rows from there on are not written; failed tells the run's
+     * thread, once why holds the message. */
+    cfii_status why;
+    cfii_msg why_msg;
+    atomic_int failed;
 } writer;
 
 typedef struct metrics {
@@ -73,7 +90,9 @@ struct out_run {
     long nrows;
     double t_last, settle;
     char *fbuf;
-    writer *w; /* NULL: no CSV */
+    writer *w;       /* NULL: no CSV */
+    cfii_status why; /* the stopped writer's failure (a row's signals, or no closed loop) */
+    cfii_msg why_msg;
     int fill;  /* the block out_row fills */
     int plant; /* no CSV and no bound on a controller column: cl_signals_plant */
 };
@@ -84,18 +103,44 @@ static const char *csv_label(const out_run *r)
     return r->partial_name ? r->partial_name : "stdout";
 }
 
-/* Formats one block's rows into the CSV; returns 0 or an errno. */
+static cfii_status take_row(struct out_run *r, cl_model *m, double *row, double t, const double *y,
+                            cfii_msg *msg);
+
+/* The writer's reason to stop taking rows, once it has one. */
+static cfii_status writer_failed(const writer *w, cfii_msg *msg)
+{
+    if (!atomic_load(&w->failed)) return CFII_OK;
+    *msg = w->why_msg;
+    return w->why;
+}
+
+/* Formats one row's selected signals into the CSV; returns 0 or an errno. */
+static int write_row(writer *w, const size_t *sel)
+{
+    char *p = w->line;
+    for (size_t k = 0; k < w->nsel; k++) {
+        if (k) *p++ = ',';
+        p += nf_double(p, w->row[sel[k]], w->precision);
+    }
+    *p++ = '\n';
+    if (fwrite(w->line, 1, (size_t)(p - w->line), w->f) != (size_t)(p - w->line))
+        return errno ? errno : EIO;
+    return 0;
+}
+
+/* Takes one block's rows and writes them, up to the first whose signals
+ * are not finite; returns 0 or an errno. */
 static int write_block(writer *w, const double *v, size_t nrows)
 {
-    for (size_t i = 0; i < nrows; i++, v += w->nsel) {
-        char *p = w->line;
-        for (size_t k = 0; k < w->nsel; k++) {
-            if (k) *p++ = ',';
-            p += nf_double(p, v[k], w->precision);
+    for (size_t i = 0; i < nrows && !atomic_load(&w->failed); i++, v += 1 + w->ny) {
+        cfii_status rc = take_row(w->r, w->m, w->row, v[0], v + 1, &w->why_msg);
+        if (rc) {
+            w->why = rc;
+            atomic_store(&w->failed, 1);
+            break;
         }
-        *p++ = '\n';
-        if (fwrite(w->line, 1, (size_t)(p - w->line), w->f) != (size_t)(p - w->line))
-            return errno ? errno : EIO;
+        int e = write_row(w, w->r->sel);
+        if (e) return e;
     }
     return 0;
 }
@@ -103,6 +148,13 @@ static int write_block(writer *w, const double *v, size_t nrows)
 static void *writer_main(void *arg)
 {
     writer *w = arg;
+    cfii_status rc = cl_build(w->r->s, &w->m, &w->why_msg);
+    if (!rc && !(w->row = calloc(cl_ncolumns(w->m), sizeof *w->row))) rc = CFII_ENOMEM;
+    if (rc) {
+        w->why = rc;
+        cfii_msg_prefix(&w->why_msg, "cannot evaluate the CSV's signals: ");
+        atomic_store(&w->failed, 1);
+    }
     pthread_mutex_lock(&w->mu);
     for (;;) {
         while (!w->nready && !w->done)
@@ -142,6 +194,8 @@ static void writer_free(writer *w)
 {
     for (int b = 0; b < NCHUNK; b++)
         free(w->block[b]);
+    cl_free(w->m);
+    free(w->row);
     free(w->line);
     free(w);
 }
@@ -160,11 +214,14 @@ static cfii_status writer_start(out_run *r, cfii_msg *msg)
     writer *w = calloc(1, sizeof *w);
     if (!w) return CFII_ENOMEM;
     w->f = r->f;
+    w->r = r;
     w->nsel = r->nsel;
+    w->ny = cl_size(r->m);
     w->precision = r->s->precision;
+    atomic_init(&w->failed, 0);
     int ok = (w->line = malloc((r->nsel + 1) * (NF_MAX + 1))) != NULL;
     for (int b = 0; ok && b < NCHUNK; b++)
-        ok = (w->block[b] = malloc(CHUNK_ROWS * r->nsel * sizeof **w->block)) != NULL;
+        ok = (w->block[b] = malloc(CHUNK_ROWS * (1 + w->ny) * sizeof **w->block)) != NULL;
     if (!ok) {
         writer_free(w);
         return CFII_ENOMEM;
@@ -204,6 +261,7 @@ static int writer_stop(out_run *r)
     pthread_mutex_unlock(&w->mu);
     pthread_join(w->thread, NULL);
     const int e = w->err;
+    if (writer_failed(w, &r->why_msg)) r->why = w->why;
     writer_destroy(w);
     r->w = NULL;
     return e;
@@ -295,27 +353,17 @@ out:
     return rc;
 }
 
-cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg)
+/* One row: its signals at (t, y) on the closed loop m into row, and its
+ * share of the metrics and bounds. */
+static cfii_status take_row(out_run *r, cl_model *m, double *row, double t, const double *y,
+                            cfii_msg *msg)
 {
-    out_run *r = ud;
     const scn_scenario *s = r->s;
-    if (r->plant ? cl_signals_plant(r->m, t, y, r->row) : cl_signals(r->m, t, y, r->row)) {
+    if (r->plant ? cl_signals_plant(m, t, y, row) : cl_signals(m, t, y, row)) {
         char bad[512];
-        cl_bad(r->m, bad, sizeof bad);
+        cl_bad(m, bad, sizeof bad);
         cfii_msgf(msg, "a signal is not finite at t = %.9g: %s", t, bad);
         return CFII_ESOLVER;
-    }
-    const double *row = r->row;
-    if (r->w) {
-        writer *w = r->w;
-        double *dst = w->block[r->fill] + w->nrows[r->fill] * r->nsel;
-        for (size_t k = 0; k < r->nsel; k++)
-            dst[k] = row[r->sel[k]];
-        int e;
-        if (++w->nrows[r->fill] == CHUNK_ROWS && (e = writer_push(r))) {
-            cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(e));
-            return CFII_EIO;
-        }
     }
     for (size_t j = 0; j < s->nsub; j++) {
         metrics *mt = &r->met[j];
@@ -353,6 +401,24 @@ cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg)
     return CFII_OK;
 }
 
+cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg)
+{
+    out_run *r = ud;
+    writer *w = r->w;
+    if (!w) return take_row(r, r->m, r->row, t, y, msg);
+    cfii_status rc = writer_failed(w, msg);
+    if (rc) return rc;
+    double *dst = w->block[r->fill] + w->nrows[r->fill] * (1 + w->ny);
+    dst[0] = t;
+    memcpy(dst + 1, y, w->ny * sizeof *y);
+    int e;
+    if (++w->nrows[r->fill] == CHUNK_ROWS && (e = writer_push(r))) {
+        cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(e));
+        return CFII_EIO;
+    }
+    return CFII_OK;
+}
+
 cfii_status out_check_expect(const out_run *r, FILE *err)
 {
     cfii_status rc = CFII_OK;
@@ -386,7 +452,13 @@ cfii_status out_close(out_run *r, out_end how, cfii_msg *msg)
     cfii_status rc = CFII_OK;
     if (!r->f) return CFII_OK;
     const int e = writer_stop(r);
-    if (e && how == OUT_COMMIT) {
+    if (r->why) {
+        /* A row whose signals are not finite ends the CSV there, as one
+         * found by out_row would; without a closed loop, nothing is kept. */
+        *msg = r->why_msg;
+        rc = r->why;
+        if (how != OUT_DISCARD) how = rc == CFII_ESOLVER ? OUT_KEEP_PARTIAL : OUT_DISCARD;
+    } else if (e && how == OUT_COMMIT) {
         cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(e));
         how = OUT_DISCARD;
         rc = CFII_EIO;

@@ -71,7 +71,8 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
                                      : rc == CFII_ESOLVER || rc == CFII_EINTR ? OUT_KEEP_PARTIAL
                                                                               : OUT_DISCARD,
                                      &cmsg);
-    if (!rc && rc_close) {
+    if (rc_close && (!rc || rc_close == CFII_ESOLVER)) {
+        if (rc_close == CFII_ESOLVER) cfii_msg_prefix(&cmsg, "%s: ", scenario);
         rc = rc_close;
         out->msg = cmsg;
     }

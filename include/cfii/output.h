@@ -26,11 +26,15 @@ cfii_status out_select(const cl_model *m, const scn_scenario *s, size_t **idx, s
 cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, out_run **out,
                      cfii_msg *msg);
 
-/* One output sample (the integrator's callback; ud is the out_run). */
+/* One output sample (the integrator's callback; ud is the out_run). With a
+ * CSV the row is taken by the writer thread, and a row whose signals are not
+ * finite is reported (CFII_ESOLVER) at a later call or by out_close. */
 cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg);
 
 /* How a run ended: commit renames the CSV to its final name; keep leaves the
- * partial file (solver failure); discard removes it. */
+ * partial file (solver failure); discard removes it. A row the writer found
+ * not finite makes it CFII_ESOLVER, with its message, and keeps the partial
+ * file: that row came before whatever else ended the run. */
 typedef enum out_end { OUT_COMMIT, OUT_KEEP_PARTIAL, OUT_DISCARD } out_end;
 cfii_status out_close(out_run *r, out_end how, cfii_msg *msg);
 
