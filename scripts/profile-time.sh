@@ -3,9 +3,10 @@
 # 20) of a scenario (default Example 1, cfii's defaults, CSV written) with
 # perf's CPU clock at 20 kHz and prints the share of the samples in each
 # part, by the function the sample fell in (self time: no call stacks, which
-# perf cannot unwind reliably here). Time, not instructions: the CSV
-# formatting is a sixth of Example 1's instructions (scripts/profile.sh) and
-# a twentieth of its time, and the dense LU the reverse.
+# perf cannot unwind reliably here). Time, not instructions: a division or
+# a cache miss costs more than an add, so the shares differ from those of
+# scripts/profile.sh. Both threads are sampled: the run's and the CSV
+# writer's, whose signals count with the controller.
 # "Expressions" are muparser's own functions and the libm functions that
 # only muparser calls in the paper's scenarios (sin, cos, pow); the
 # controller's tanh is counted with the controller, and libstdc++'s
@@ -39,8 +40,9 @@ parts = [
     ("controller and closed loop (cfii's equations, tanh)",
      r"ctl_|cl_|eval_|last_|chihat|row_res|project|check_finite|tanh|expm1|exp"),
     ("the nonlinear solver and CVODE's own work", r"pn_|CVode|cv[A-Z]|N_V|Vaxpy|Vlin|VScale"),
-    ("output rows and CSV formatting (the latter in its own thread)",
-     r"nf_double|to_chars|libstdc\+\+\S* 0x|out_row|on_output|writer_|_IO_|fwrite"),
+    ("output rows and the CSV (the writer thread; their signals count as the controller)",
+     r"nf_double|to_chars|libstdc\+\+\S* 0x|out_row|on_output|writer_|write_row|write_block|"
+     r"take_row|_IO_|fwrite"),
     ("start-up: loading, dynamic linking, the kernel", r"ld-linux|\[kernel|scn_|yaml|_dl_"),
 ]
 tot, share, other = 0.0, [0.0] * len(parts), {}
