@@ -8,15 +8,17 @@
  * A run with a CSV hands its rows to a thread of their own, so that their
  * signals, metrics and formatting overlap the integration: out_row copies
  * t and the state of each row into one of NCHUNK blocks of CHUNK_ROWS rows
- * and hands a full block over; the writer takes the blocks in order,
- * evaluates each row's signals on a closed loop of its own (built from the
- * same scenario when it starts), adds the row to the metrics and bounds and
- * writes it. A row whose signals are not finite ends the CSV before it; the
- * run's thread learns of it at its next row, and out_close reports it.
- * out_close hands over the last rows and waits for the writer, so a closed
- * CSV, partial or final, holds every row given to out_row up to the first
- * bad one, whole. A run without a CSV (a sweep's) takes its rows in its own
- * thread, without the controller where no bound needs it.
+ * and hands a full block over; the writer, started with the first full
+ * block, takes the blocks in order, evaluates each row's signals on a
+ * closed loop of its own (built from the same scenario when it starts),
+ * adds the row to the metrics and bounds and writes it. A run of fewer
+ * rows than a block takes them at out_close, on its own closed loop,
+ * without the thread. A row whose signals are not finite ends the CSV
+ * before it; the run's thread learns of it at its next row, and out_close
+ * reports it. out_close hands over the last rows and waits for the writer,
+ * so a closed CSV, partial or final, holds every row given to out_row up
+ * to the first bad one, whole. A run without a CSV (a sweep's) takes its
+ * rows in its own thread, without the controller where no bound needs it.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "cfii/output.h"
@@ -51,6 +53,7 @@ typedef struct writer {
     size_t nsel, ny;
     int precision;
     char *line;        /* one CSV row: nsel numbers of at most NF_MAX bytes and separators */
+    int started;       /* the thread runs: from the first full block on */
     struct out_run *r; /* its rows' metrics and bounds: the writer's until it stops */
     cl_model *m;       /* the writer's own closed loop, for the signals */
     double *row;       /* the signals of one row */
@@ -115,12 +118,12 @@ static cfii_status writer_failed(const writer *w, cfii_msg *msg)
 }
 
 /* Formats one row's selected signals into the CSV; returns 0 or an errno. */
-static int write_row(writer *w, const size_t *sel)
+static int write_row(writer *w, const double *row, const size_t *sel)
 {
     char *p = w->line;
     for (size_t k = 0; k < w->nsel; k++) {
         if (k) *p++ = ',';
-        p += nf_double(p, w->row[sel[k]], w->precision);
+        p += nf_double(p, row[sel[k]], w->precision);
     }
     *p++ = '\n';
     if (fwrite(w->line, 1, (size_t)(p - w->line), w->f) != (size_t)(p - w->line))
@@ -128,18 +131,19 @@ static int write_row(writer *w, const size_t *sel)
     return 0;
 }
 
-/* Takes one block's rows and writes them, up to the first whose signals
- * are not finite; returns 0 or an errno. */
-static int write_block(writer *w, const double *v, size_t nrows)
+/* Takes one block's rows on the closed loop m (signals into row) and writes
+ * them, up to the first whose signals are not finite; returns 0 or an
+ * errno. */
+static int write_block(writer *w, cl_model *m, double *row, const double *v, size_t nrows)
 {
     for (size_t i = 0; i < nrows && !atomic_load(&w->failed); i++, v += 1 + w->ny) {
-        cfii_status rc = take_row(w->r, w->m, w->row, v[0], v + 1, &w->why_msg);
+        cfii_status rc = take_row(w->r, m, row, v[0], v + 1, &w->why_msg);
         if (rc) {
             w->why = rc;
             atomic_store(&w->failed, 1);
             break;
         }
-        int e = write_row(w, w->r->sel);
+        int e = write_row(w, row, w->r->sel);
         if (e) return e;
     }
     return 0;
@@ -162,7 +166,7 @@ static void *writer_main(void *arg)
         if (!w->nready) break;
         const int b = w->next, failed = w->err != 0;
         pthread_mutex_unlock(&w->mu);
-        const int e = failed ? 0 : write_block(w, w->block[b], w->nrows[b]);
+        const int e = failed ? 0 : write_block(w, w->m, w->row, w->block[b], w->nrows[b]);
         pthread_mutex_lock(&w->mu);
         if (e && !w->err) w->err = e;
         w->next = (b + 1) % NCHUNK;
@@ -171,6 +175,22 @@ static void *writer_main(void *arg)
     }
     pthread_mutex_unlock(&w->mu);
     return NULL;
+}
+
+/* Starts the writer's thread; returns 0 or an errno. SIGINT and SIGTERM,
+ * which stop a run after its current row, stay the run's thread's; a
+ * SIGPIPE of the writer's ends the process as before. */
+static int writer_launch(writer *w)
+{
+    sigset_t all, old;
+    sigemptyset(&all);
+    sigaddset(&all, SIGINT);
+    sigaddset(&all, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &all, &old);
+    const int e = pthread_create(&w->thread, NULL, writer_main, w);
+    pthread_sigmask(SIG_SETMASK, &old, NULL);
+    w->started = !e;
+    return e;
 }
 
 /* Hands block r->fill over to the writer and waits for a free one; returns
@@ -209,7 +229,7 @@ static void writer_destroy(writer *w)
     writer_free(w);
 }
 
-static cfii_status writer_start(out_run *r, cfii_msg *msg)
+static cfii_status writer_start(out_run *r)
 {
     writer *w = calloc(1, sizeof *w);
     if (!w) return CFII_ENOMEM;
@@ -229,37 +249,29 @@ static cfii_status writer_start(out_run *r, cfii_msg *msg)
     pthread_mutex_init(&w->mu, NULL);
     pthread_cond_init(&w->ready, NULL);
     pthread_cond_init(&w->freed, NULL);
-    /* SIGINT and SIGTERM, which stop a run after its current row, stay the
-     * run's thread's; a SIGPIPE of the writer's ends the process as before. */
-    sigset_t all, old;
-    sigemptyset(&all);
-    sigaddset(&all, SIGINT);
-    sigaddset(&all, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &all, &old);
-    const int e = pthread_create(&w->thread, NULL, writer_main, w);
-    pthread_sigmask(SIG_SETMASK, &old, NULL);
-    if (e) {
-        writer_destroy(w);
-        cfii_msgf(msg, "cannot start the CSV writer: %s", strerror(e));
-        return CFII_ENOMEM;
-    }
     r->w = w;
     r->fill = 0;
     return CFII_OK;
 }
 
 /* Hands over the rows so far, waits for the writer to finish and frees it;
- * returns its error (an errno), or 0. */
+ * returns its error (an errno), or 0. Rows that never filled a block (a
+ * run of fewer than CHUNK_ROWS of them) are taken here, on the run's own
+ * closed loop, and the thread is never started. */
 static int writer_stop(out_run *r)
 {
     writer *w = r->w;
     if (!w) return 0;
-    pthread_mutex_lock(&w->mu);
-    if (w->nrows[r->fill]) w->nready++;
-    w->done = 1;
-    pthread_cond_signal(&w->ready);
-    pthread_mutex_unlock(&w->mu);
-    pthread_join(w->thread, NULL);
+    if (w->started) {
+        pthread_mutex_lock(&w->mu);
+        if (w->nrows[r->fill]) w->nready++;
+        w->done = 1;
+        pthread_cond_signal(&w->ready);
+        pthread_mutex_unlock(&w->mu);
+        pthread_join(w->thread, NULL);
+    } else {
+        w->err = write_block(w, r->m, r->row, w->block[r->fill], w->nrows[r->fill]);
+    }
     const int e = w->err;
     if (writer_failed(w, &r->why_msg)) r->why = w->why;
     writer_destroy(w);
@@ -337,7 +349,7 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
         for (size_t k = 0; k < r->nsel; k++)
             fprintf(r->f, "%s%s", k ? "," : "", cl_column_name(m, r->sel[k]));
         fputc('\n', r->f);
-        if ((rc = writer_start(r, msg))) goto out;
+        if ((rc = writer_start(r))) goto out;
     } else {
         /* The metrics need e, u and v only; the bounds their columns. */
         r->plant = 1;
@@ -411,8 +423,13 @@ cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg)
     double *dst = w->block[r->fill] + w->nrows[r->fill] * (1 + w->ny);
     dst[0] = t;
     memcpy(dst + 1, y, w->ny * sizeof *y);
+    if (++w->nrows[r->fill] < CHUNK_ROWS) return CFII_OK;
     int e;
-    if (++w->nrows[r->fill] == CHUNK_ROWS && (e = writer_push(r))) {
+    if (!w->started && (e = writer_launch(w))) {
+        cfii_msgf(msg, "cannot start the CSV writer: %s", strerror(e));
+        return CFII_ENOMEM;
+    }
+    if ((e = writer_push(r))) {
         cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(e));
         return CFII_EIO;
     }
