@@ -156,6 +156,7 @@ static void *writer_main(void *arg)
     if (!rc && !(w->row = calloc(cl_ncolumns(w->m), sizeof *w->row))) rc = CFII_ENOMEM;
     if (rc) {
         w->why = rc;
+        if (!w->why_msg.text[0]) cfii_msgf(&w->why_msg, "%s", cfii_status_str(rc));
         cfii_msg_prefix(&w->why_msg, "cannot evaluate the CSV's signals: ");
         atomic_store(&w->failed, 1);
     }

@@ -29,3 +29,12 @@ set_tests_properties(valgrind PROPERTIES TIMEOUT 0)
 add_test(NAME huge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/huge.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME values COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/values.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 set_tests_properties(huge values PROPERTIES TIMEOUT 0)
+# Out of memory in the CSV writer's thread, by a preloaded shim; not under
+# the sanitizers, whose runtimes must come first and own malloc.
+if(NOT CFII_SANITIZE)
+  add_library(failthread MODULE failthread.c)
+  target_compile_options(failthread PRIVATE -Wall -Wextra -Werror)
+  target_link_libraries(failthread PRIVATE ${CMAKE_DL_LIBS})
+  add_test(NAME nomem COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/nomem.sh $<TARGET_FILE:cfii>
+           $<TARGET_FILE:failthread> ${PROJECT_SOURCE_DIR})
+endif()
