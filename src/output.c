@@ -8,11 +8,11 @@
  * A run with a CSV hands its rows to a thread of their own, so that their
  * signals, metrics and formatting overlap the integration: out_row copies
  * t and the state of each row into one of NCHUNK blocks of CHUNK_ROWS rows
- * and hands a full block over; the writer, started with the first full
- * block, takes the blocks in order, evaluates each row's signals on a
- * closed loop of its own (built from the same scenario when it starts),
- * adds the row to the metrics and bounds and writes it. A run of fewer
- * rows than a block takes them at out_close, on its own closed loop,
+ * and hands a full block over; the writer, started at row LAUNCH_ROWS so
+ * that it has built a closed loop of its own (from the same scenario) by
+ * the first block, takes the blocks in order, evaluates each row's signals
+ * on that loop, adds the row to the metrics and bounds and writes it. A
+ * run of fewer rows takes them at out_close, on its own closed loop,
  * without the thread. A row whose signals are not finite ends the CSV
  * before it; the run's thread learns of it at its next row, and out_close
  * reports it. out_close hands over the last rows and waits for the writer,
@@ -37,6 +37,8 @@
 
 #define NCHUNK 4
 #define CHUNK_ROWS 128
+#define LAUNCH_ROWS 16 /* the writer starts at this row, to build its loop before the first block  \
+                        */
 
 /* The CSV writer thread and its blocks of rows (t and the ny states each). */
 typedef struct writer {
@@ -53,7 +55,7 @@ typedef struct writer {
     size_t nsel, ny;
     int precision;
     char *line;        /* one CSV row: nsel numbers of at most NF_MAX bytes and separators */
-    int started;       /* the thread runs: from the first full block on */
+    int started;       /* the thread runs: from row LAUNCH_ROWS on */
     struct out_run *r; /* its rows' metrics and bounds: the writer's until it stops */
     cl_model *m;       /* the writer's own closed loop, for the signals */
     double *row;       /* the signals of one row */
@@ -256,9 +258,9 @@ static cfii_status writer_start(out_run *r)
 }
 
 /* Hands over the rows so far, waits for the writer to finish and frees it;
- * returns its error (an errno), or 0. Rows that never filled a block (a
- * run of fewer than CHUNK_ROWS of them) are taken here, on the run's own
- * closed loop, and the thread is never started. */
+ * returns its error (an errno), or 0. The rows of a run of fewer than
+ * LAUNCH_ROWS are taken here, on the run's own closed loop, and the thread
+ * is never started. */
 static int writer_stop(out_run *r)
 {
     writer *w = r->w;
@@ -424,12 +426,13 @@ cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg)
     double *dst = w->block[r->fill] + w->nrows[r->fill] * (1 + w->ny);
     dst[0] = t;
     memcpy(dst + 1, y, w->ny * sizeof *y);
-    if (++w->nrows[r->fill] < CHUNK_ROWS) return CFII_OK;
+    const size_t n = ++w->nrows[r->fill];
     int e;
-    if (!w->started && (e = writer_launch(w))) {
+    if (!w->started && n == LAUNCH_ROWS && (e = writer_launch(w))) {
         cfii_msgf(msg, "cannot start the CSV writer: %s", strerror(e));
         return CFII_ENOMEM;
     }
+    if (n < CHUNK_ROWS) return CFII_OK;
     if ((e = writer_push(r))) {
         cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(e));
         return CFII_EIO;

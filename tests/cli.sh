@@ -97,10 +97,14 @@ done
 expect 4 "signal not finite in the last block" "$cfii" run "$src/tests/data/nan-at-row.yaml" -q -o "$dir/last.csv" --set parameters.tbad=19.99
 grep -q "a signal is not finite at t = 19.99" "$dir/err" && ok || bad "message: $(cat "$dir/err")"
 [ ! -e "$dir/last.csv" ] && [ "$(wc -l <"$dir/last.csv.partial")" = 2000 ] && ok || bad "last-block failure: final CSV written, or partial wrong"
-# ... and in a run's first 128 rows, which never reach the writer's thread.
-expect 4 "signal not finite before the writer starts" "$cfii" run "$src/tests/data/nan-at-row.yaml" -q -o "$dir/first.csv" --set parameters.tbad=0.5
-grep -q "a signal is not finite at t = 0.5: the derivative of x11 is not finite" "$dir/err" && ok || bad "message: $(cat "$dir/err")"
-[ ! -e "$dir/first.csv" ] && [ "$(wc -l <"$dir/first.csv.partial")" = 51 ] && ok || bad "first-block failure: final CSV written, or partial wrong"
+# ... in a first block that the writer gets only at the end (row 50), and
+# in a run's first 16 rows, which the writer's thread never sees (row 10).
+for tb in 0.5 0.1; do
+    expect 4 "signal not finite in the first block (t = $tb)" "$cfii" run "$src/tests/data/nan-at-row.yaml" -q -o "$dir/first.csv" --set parameters.tbad=$tb
+    grep -q "a signal is not finite at t = $tb: the derivative of x11 is not finite" "$dir/err" && ok || bad "message: $(cat "$dir/err")"
+    rows=$(python3 -c "print(round($tb * 100) + 1)")
+    [ ! -e "$dir/first.csv" ] && [ "$(wc -l <"$dir/first.csv.partial")" = "$rows" ] && ok || bad "first-block failure at $tb: final CSV written, or partial wrong"
+done
 expect 4 "signal not finite at a row, no CSV" "$cfii" run "$src/tests/data/nan-at-row.yaml" -q --summary "$dir/nan.json"
 grep -q "a signal is not finite at t = 1.5" "$dir/err" && ok || bad "message: $(cat "$dir/err")"
 python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['rows'] == 150, d" "$dir/nan.json" && ok || bad "summary rows without a CSV"
