@@ -37,8 +37,8 @@
 
 #define NCHUNK 4
 #define CHUNK_ROWS 128
-#define LAUNCH_ROWS 16 /* the writer starts at this row, to build its loop before the first block  \
-                        */
+/* The writer starts at this row, to have built its loop by the first block. */
+#define LAUNCH_ROWS 16
 
 /* The CSV writer thread and its blocks of rows (t and the ny states each). */
 typedef struct writer {
