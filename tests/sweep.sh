@@ -79,7 +79,9 @@ ls "$dir/full/runs" | grep -q '\.csv$' && bad "CSV kept without --keep-csv" || o
 [ "$(cut -d, -f2 "$dir/r1/summary.csv")" = "$(cut -d, -f2 "$dir/r2/summary.csv")" ] && ok || bad "draws differ"
 
 # SIGTERM stops a sweep: finished runs kept, no summary, no temporary files, exit 143.
-"$cfii" sweep "$scn" -d "$dir/term" --set time.end=20 --grid controller.defaults.k=4,5,6,7,8,4.5,5.5,6.5 --jobs 2 -q 2>"$dir/err" &
+# Sixteen runs of 200 s (about 0.1 s each here), so that the sweep is still
+# running when the second run's row appears and the signal comes.
+"$cfii" sweep "$scn" -d "$dir/term" --set time.end=200 --grid controller.defaults.k=4,4.25,4.5,4.75,5,5.25,5.5,5.75,6,6.25,6.5,6.75,7,7.25,7.5,7.75 --jobs 2 -q 2>"$dir/err" &
 pid=$!
 for _ in $(seq 200); do [ "$(ls "$dir/term/runs" 2>/dev/null | grep -c '\.row$')" -ge 2 ] && break; sleep 0.05; done
 kill -TERM "$pid"
