@@ -36,6 +36,13 @@ def main():
         bins, args = rest, []
     if not args:
         args = [os.path.join(ROOT, "scenarios", "example1.yaml")]
+    for b in bins:
+        if not (os.path.isfile(b) and os.access(b, os.X_OK)):
+            print(f"cfii: bench-compare.py: {b} is not an executable file", file=sys.stderr)
+            sys.exit(2)
+    if n < 1:
+        print("cfii: bench-compare.py: N must be at least 1", file=sys.stderr)
+        sys.exit(2)
     times = {b: [] for b in bins}
     with tempfile.TemporaryDirectory() as d:
         for _ in range(n):

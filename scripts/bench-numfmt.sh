@@ -9,10 +9,20 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${2:-build}
-[ -f "$build/libcfii_core.a" ] || scripts/build.sh >/dev/null
+if [ ! -f "$build/libcfii_core.a" ]; then
+    if [ -n "${2:-}" ]; then
+        echo "cfii: bench-numfmt.sh: $build/libcfii_core.a does not exist" >&2
+        exit 2
+    fi
+    scripts/build.sh >/dev/null
+fi
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 csv=${1:-}
+if [ -n "$csv" ] && [ ! -r "$csv" ]; then
+    echo "cfii: bench-numfmt.sh: cannot read $csv" >&2
+    exit 2
+fi
 if [ -z "$csv" ]; then
     csv=$dir/example1.csv
     ./build/cfii run scenarios/example1.yaml -q -o "$csv"
@@ -34,7 +44,15 @@ int main(int argc, char **argv)
     static char line[1 << 16];
     size_t n = 0, cap = 1 << 16, sum = 0;
     double *v = malloc(cap * sizeof *v);
-    if (!f || !v || !fgets(line, sizeof line, f)) return 1; /* the header */
+    if (!f) {
+        perror(argv[1]);
+        return 1;
+    }
+    if (!v) return 1;
+    if (!fgets(line, sizeof line, f)) { /* the header */
+        fprintf(stderr, "cfii: bench-numfmt.sh: %s is empty\n", argv[1]);
+        return 1;
+    }
     while (fgets(line, sizeof line, f))
         for (char *p = line, *e;; p = e + 1) {
             double x = strtod(p, &e);
@@ -43,6 +61,10 @@ int main(int argc, char **argv)
             v[n++] = x;
             if (*e != ',') break;
         }
+    if (!n) {
+        fprintf(stderr, "cfii: bench-numfmt.sh: %s has no numbers below its header\n", argv[1]);
+        return 1;
+    }
     char buf[64];
     for (int round = 0; round < 3; round++) {
         double t0 = now();

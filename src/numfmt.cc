@@ -40,8 +40,8 @@ size_t exact(char *buf, double x, int precision)
  * values lie, so rounding cannot carry N across a midpoint: hi above
  * (below) r + 1/2 means N is too. hi exactly r + 1/2 (N a tie, or near
  * one) is left to the caller, as are a outside [10^(p-23), 10^p). Writes p
- * digits (n = p) and e10, or returns false. */
-bool fixed_digits(double a, int p, char *dig, int *n, int *e10)
+ * digits and e10, or returns false. */
+bool fixed_digits(double a, int p, char *dig, int *e10)
 {
     static const double pow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
                                      1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
@@ -79,7 +79,44 @@ bool fixed_digits(double a, int p, char *dig, int *n, int *e10)
     for (; i >= 2; i -= 2, r /= 100)
         std::memcpy(dig + i - 2, pairs + 2 * (r % 100), 2);
     if (i) dig[0] = static_cast<char>('0' + r);
-    *n = p;
+    *e10 = e;
+    return true;
+}
+
+/* The digits of x's shortest representation (to_chars) rounded to p: n of
+ * them (at most p) and e10; false when that shortest form ends in a tie
+ * right after digit p, which only the exact conversion decides. */
+bool shortest_digits(double x, int p, char *dig, int *n, int *e10)
+{
+    char s[NF_MAX];
+    auto r = std::to_chars(s, s + sizeof s, x, std::chars_format::scientific);
+    const char *c = s, *end = r.ptr;
+    if (*c == '-') c++;
+    int k = 0, e = 0;
+    for (; c < end && *c != 'e'; c++)
+        if (*c != '.') dig[k++] = *c;
+    /* x = d0.d1d2... * 10^e; to_chars writes no NUL */
+    const bool eneg = c[1] == '-';
+    for (c += 2; c < end; c++)
+        e = 10 * e + (*c - '0');
+    if (eneg) e = -e;
+    if (k > p) {
+        const char first = dig[p];
+        if (first == '5' && k == p + 1) return false;
+        k = p;
+        if (first >= '5') {
+            int i = k - 1;
+            while (i >= 0 && dig[i] == '9')
+                dig[i--] = '0';
+            if (i >= 0)
+                dig[i]++;
+            else {
+                dig[0] = '1'; /* 9.99 -> 10.0: one digit more in front */
+                e++;
+            }
+        }
+    }
+    *n = k;
     *e10 = e;
     return true;
 }
@@ -92,36 +129,10 @@ extern "C" size_t nf_double(char *buf, double x, int precision)
         return exact(buf, x, precision < 1 ? 1 : precision);
     const bool neg = std::signbit(x);
     char dig[20];
-    int n = 0, e10 = 0;
-    if (!fixed_digits(std::fabs(x), precision, dig, &n, &e10)) {
-        char s[NF_MAX];
-        auto r = std::to_chars(s, s + sizeof s, x, std::chars_format::scientific);
-        const char *p = s, *end = r.ptr;
-        if (neg) p++;
-        for (; p < end && *p != 'e'; p++)
-            if (*p != '.') dig[n++] = *p;
-        /* x = d0.d1d2... * 10^e10; to_chars writes no NUL */
-        const bool eneg = p[1] == '-';
-        for (p += 2; p < end; p++)
-            e10 = 10 * e10 + (*p - '0');
-        if (eneg) e10 = -e10;
-        if (n > precision) {
-            const char first = dig[precision];
-            if (first == '5' && n == precision + 1) return exact(buf, x, precision);
-            n = precision;
-            if (first >= '5') {
-                int k = n - 1;
-                while (k >= 0 && dig[k] == '9')
-                    dig[k--] = '0';
-                if (k >= 0)
-                    dig[k]++;
-                else {
-                    dig[0] = '1'; /* 9.99 -> 10.0: one digit more in front */
-                    e10++;
-                }
-            }
-        }
-    }
+    int n = precision, e10 = 0;
+    if (!fixed_digits(std::fabs(x), precision, dig, &e10) &&
+        !shortest_digits(x, precision, dig, &n, &e10))
+        return exact(buf, x, precision);
     while (n > 1 && dig[n - 1] == '0')
         n--;
     char *o = buf;

@@ -51,10 +51,8 @@ typedef struct writer {
     int nready; /* blocks handed over and not yet written */
     int done;   /* no more blocks */
     int err;    /* errno of the first failed write, or 0 */
-    FILE *f;
-    size_t nsel, ny;
-    int precision;
-    char *line;        /* one CSV row: nsel numbers of at most NF_MAX bytes and separators */
+    size_t ny;
+    char *line;        /* one CSV row: r->nsel numbers of at most NF_MAX bytes and separators */
     int started;       /* the thread runs: from row LAUNCH_ROWS on */
     struct out_run *r; /* its rows' metrics and bounds: the writer's until it stops */
     cl_model *m;       /* the writer's own closed loop, for the signals */
@@ -120,15 +118,16 @@ static cfii_status writer_failed(const writer *w, cfii_msg *msg)
 }
 
 /* Formats one row's selected signals into the CSV; returns 0 or an errno. */
-static int write_row(writer *w, const double *row, const size_t *sel)
+static int write_row(writer *w, const double *row)
 {
+    const struct out_run *r = w->r;
     char *p = w->line;
-    for (size_t k = 0; k < w->nsel; k++) {
+    for (size_t k = 0; k < r->nsel; k++) {
         if (k) *p++ = ',';
-        p += nf_double(p, row[sel[k]], w->precision);
+        p += nf_double(p, row[r->sel[k]], r->s->precision);
     }
     *p++ = '\n';
-    if (fwrite(w->line, 1, (size_t)(p - w->line), w->f) != (size_t)(p - w->line))
+    if (fwrite(w->line, 1, (size_t)(p - w->line), r->f) != (size_t)(p - w->line))
         return errno ? errno : EIO;
     return 0;
 }
@@ -145,7 +144,7 @@ static int write_block(writer *w, cl_model *m, double *row, const double *v, siz
             atomic_store(&w->failed, 1);
             break;
         }
-        int e = write_row(w, row, w->r->sel);
+        int e = write_row(w, row);
         if (e) return e;
     }
     return 0;
@@ -236,11 +235,8 @@ static cfii_status writer_start(out_run *r)
 {
     writer *w = calloc(1, sizeof *w);
     if (!w) return CFII_ENOMEM;
-    w->f = r->f;
     w->r = r;
-    w->nsel = r->nsel;
     w->ny = cl_size(r->m);
-    w->precision = r->s->precision;
     atomic_init(&w->failed, 0);
     int ok = (w->line = malloc((r->nsel + 1) * (NF_MAX + 1))) != NULL;
     for (int b = 0; ok && b < NCHUNK; b++)

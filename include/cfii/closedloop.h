@@ -26,11 +26,13 @@ cfii_status cl_initial(cl_model *m, double *y0, cfii_msg *msg);
 
 /* Right-hand side. Returns 0, or 1 when a state or a derivative is not finite
  * (recorded: see cl_bad). Never allocates, never prints. */
-/* The controllers' part of cl_rhs only (their slots of ydot, and the values
- * cl_vrate_row and cl_row_layer hold): for the actuator-row solves, which
- * need no plant or disturbance rate. Returns 1 when y is not finite. */
-int cl_prepare_rows(cl_model *m, double t, const double *y, double *ydot);
 int cl_rhs(cl_model *m, double t, const double *y, double *ydot);
+
+/* The controllers' part of cl_rhs only (their slots of ydot, and the values
+ * cl_vrate_row, cl_row_layer and the signals hold): for the actuator-row
+ * solves and the output rows, which need no plant or disturbance rate.
+ * Returns 1 when y is not finite. */
+int cl_prepare_rows(cl_model *m, double t, const double *y, double *ydot);
 
 /* Describes the last non-finite value cl_rhs met ("derivative of s1.v at t = ..."). */
 int cl_bad(const cl_model *m, char *buf, size_t size);
