@@ -128,6 +128,38 @@ add_executable(cfii src/main.c)
 target_compile_options(cfii PRIVATE -Wall -Wextra -Werror)
 target_link_libraries(cfii PRIVATE cfii_core)
 
+# A fully static cfii when every library it links is an archive: no dynamic
+# linker at start, which maps and relocates libc and libm for each process
+# (0.25 to 0.45 ms of a 16 ms run here, docs/solver.md). Static glibc is
+# fine for cfii, which uses no NSS, iconv or dlopen. valgrind cannot follow
+# malloc in a static program, and LD_PRELOAD does not apply to it, so the
+# tests that need those run a dynamically linked twin (tests/CMakeLists.txt).
+option(CFII_STATIC_EXE "link the cfii program statically when all its libraries are archives" ON)
+set(CFII_EXE_STATIC OFF)
+# SUNDIALS::cvode is an interface target over cvode_static or cvode_shared.
+get_target_property(CFII_CVODE_LINK SUNDIALS::cvode INTERFACE_LINK_LIBRARIES)
+if(CFII_STATIC_EXE AND CFII_STATIC_DEPS AND CFII_MUPARSER_TYPE STREQUAL "STATIC_LIBRARY"
+   AND CFII_CVODE_LINK MATCHES "_static" AND NOT CFII_SANITIZE AND NOT CFII_FUZZ)
+  set(archives TRUE)
+  foreach(l ${CFII_DEPS} ${CFII_KLU_LIBS} ${LAPACK_LIBRARIES})
+    if(NOT l MATCHES "\\.a$")
+      set(archives FALSE)
+    endif()
+  endforeach()
+  include(CheckCSourceCompiles)
+  set(CMAKE_REQUIRED_LINK_OPTIONS -static)
+  set(CMAKE_REQUIRED_LIBRARIES m Threads::Threads)
+  check_c_source_compiles("#include <math.h>\nint main(int c, char **v) { (void)v; return (int)tanh(c); }"
+                          CFII_CAN_LINK_STATIC)
+  unset(CMAKE_REQUIRED_LINK_OPTIONS)
+  unset(CMAKE_REQUIRED_LIBRARIES)
+  if(archives AND CFII_CAN_LINK_STATIC)
+    set(CFII_EXE_STATIC ON)
+    target_link_options(cfii PRIVATE -static)
+  endif()
+endif()
+message(STATUS "cfii program linked statically: ${CFII_EXE_STATIC}")
+
 include(CTest)
 if(BUILD_TESTING)
   if(NOT CHECK_FOUND)

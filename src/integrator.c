@@ -790,6 +790,9 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
 
     if (SUNContext_Create(CFII_COMM_NULL, &ctx)) goto out;
     if (!(y = N_VNew_Serial((sunindextype)ny, ctx))) goto out;
+    /* CVODE clones its vectors from y: one pass for its linear combinations
+     * (prediction, history updates) instead of one per term. */
+    N_VEnableFusedOps_Serial(y, SUNTRUE);
     if (!(atol = N_VClone(y)) || !(u.ewt = N_VClone(y))) goto out;
     cl_jac_pattern(m, &u.nnz, &u.colptr, &u.rowind, &u.ngroups);
     const scn_linsol lsk = pick_linsol(o, ny, u.nnz);

@@ -24,7 +24,19 @@ add_test(NAME sweep_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh $<TARG
 set_tests_properties(sweep_cli PROPERTIES TIMEOUT 0)
 add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 set_tests_properties(slurm PROPERTIES TIMEOUT 0)
-add_test(NAME valgrind COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/valgrind.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
+# valgrind's memcheck replaces malloc only in a dynamically linked program,
+# and LD_PRELOAD (tests/nomem.sh) needs one too: when cfii is linked
+# statically (CMakeLists.txt), those tests run its twin, the same main.c on
+# the same library with the C library shared.
+if(CFII_EXE_STATIC)
+  add_executable(cfii_dynamic ${PROJECT_SOURCE_DIR}/src/main.c)
+  target_compile_options(cfii_dynamic PRIVATE -Wall -Wextra -Werror)
+  target_link_libraries(cfii_dynamic PRIVATE cfii_core)
+  set(cfii_dyn $<TARGET_FILE:cfii_dynamic>)
+else()
+  set(cfii_dyn $<TARGET_FILE:cfii>)
+endif()
+add_test(NAME valgrind COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/valgrind.sh ${cfii_dyn} ${PROJECT_SOURCE_DIR})
 set_tests_properties(valgrind PROPERTIES TIMEOUT 0)
 add_test(NAME huge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/huge.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME values COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/values.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
@@ -35,6 +47,6 @@ if(NOT CFII_SANITIZE)
   add_library(failthread MODULE failthread.c)
   target_compile_options(failthread PRIVATE -Wall -Wextra -Werror)
   target_link_libraries(failthread PRIVATE ${CMAKE_DL_LIBS})
-  add_test(NAME nomem COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/nomem.sh $<TARGET_FILE:cfii>
+  add_test(NAME nomem COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/nomem.sh ${cfii_dyn}
            $<TARGET_FILE:failthread> ${PROJECT_SOURCE_DIR})
 endif()
