@@ -390,10 +390,10 @@ size_t cl_v_index(const cl_model *m, size_t j)
 }
 
 double cl_vrate_row(const cl_model *m, size_t j, double v, double gamma, double ach, double chp,
-                    double *chihat)
+                    double *chihat, double *slope)
 {
     const cl_subsys *b = &m->subs[j];
-    return ctl_vrate_row(&b->ctl, &b->work, v, gamma, ach, chp, chihat);
+    return ctl_vrate_row(&b->ctl, &b->work, v, gamma, ach, chp, chihat, slope);
 }
 
 int cl_row_layer(const cl_model *m, size_t j, double gamma, double ach, double chp, double vlo,

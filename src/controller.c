@@ -128,15 +128,15 @@ void ctl_initial(const ctl_sub *s, const ctl_in *in, const double *thhat0, const
 
 /* chihat' = a + b chihat from z = z_{n+1} and wbar: (39), or X' of the
  * Nussbaum law (section 4). */
+static double chihat_gain(const ctl_sub *s)
+{
+    return s->last_step == CTL_NUSSBAUM ? s->gamma_N : s->psi;
+}
+
 static void chihat_rate(const ctl_sub *s, double z, double wbar, double *a, double *b)
 {
-    if (s->last_step == CTL_NUSSBAUM) {
-        *a = s->gamma_N * wbar * z;
-        *b = 0;
-    } else {
-        *a = s->psi * wbar * z;
-        *b = -(s->psi * s->Psi);
-    }
+    *a = chihat_gain(s) * wbar * z;
+    *b = s->last_step == CTL_NUSSBAUM ? 0 : -(s->psi * s->Psi);
 }
 
 /* wbar of the last step from z = z_{n+1}, chi = g'(v) and v, with the part
@@ -285,10 +285,10 @@ void ctl_rhs(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y, d
     ctl_rhs_finish(s, w, ydot, w->r_n);
 }
 
-void ctl_dw(const ctl_sub *s, const ctl_work *w, double chihat, double *dz, double *dwbar,
-            double *dchihat)
+/* The partials of w at z = z_{n+1}, wbar and chihat. */
+static void dw_at(const ctl_sub *s, double z, double wbar, double chihat, double *dz,
+                  double *dwbar, double *dchihat)
 {
-    const double z = w->z[s->n], wbar = w->wbar;
     if (s->last_step == CTL_NUSSBAUM) {
         const double X = chihat;
         *dz = 0;
@@ -304,12 +304,18 @@ void ctl_dw(const ctl_sub *s, const ctl_work *w, double chihat, double *dz, doub
     *dchihat = da * wbar;
 }
 
-/* z_{n+1} at v, and wbar into *wbar, the rest held at the last evaluation. */
-static double last_terms(const ctl_sub *s, const ctl_work *w, double v, double *wbar)
+void ctl_dw(const ctl_sub *s, const ctl_work *w, double chihat, double *dz, double *dwbar,
+            double *dchihat)
 {
-    double chi, g = ctl_g(s->uM, v, &chi);
-    double z = g + w->z_rest;
-    *wbar = last_wbar(s, w, z, chi, v);
+    dw_at(s, w->z[s->n], w->wbar, chihat, dz, dwbar, dchihat);
+}
+
+/* z_{n+1} at v, wbar into *wbar and g'(v) into *chi, the rest held at the
+ * last evaluation. */
+static double last_terms(const ctl_sub *s, const ctl_work *w, double v, double *wbar, double *chi)
+{
+    double z = ctl_g(s->uM, v, chi) + w->z_rest;
+    *wbar = last_wbar(s, w, z, *chi, v);
     return z;
 }
 
@@ -324,10 +330,22 @@ static double row_chihat(const ctl_sub *s, double z, double wbar, double gamma, 
 }
 
 double ctl_vrate_row(const ctl_sub *s, const ctl_work *w, double v, double gamma, double ach,
-                     double chp, double *chihat)
+                     double chp, double *chihat, double *slope)
 {
-    double wbar, z = last_terms(s, w, v, &wbar);
+    double wbar, chi, z = last_terms(s, w, v, &wbar, &chi);
     *chihat = row_chihat(s, z, wbar, gamma, ach, chp);
+    if (slope) {
+        /* Along v: z' = chi = g'(v); chi' = -2 tanh(v/uM) chi / uM, with
+         * tanh(v/uM) = (z - z_rest) / uM; wbar' from last_wbar; and chihat'
+         * from its row, in which chihat' = (psi or gamma_N) wbar z + b chihat. */
+        double a, b, wz, wwb, wch;
+        const double dchi = -2 * (z - w->z_rest) * chi / (s->uM * s->uM);
+        const double dwbar = s->k_last * chi - s->h * (chi + v * dchi);
+        chihat_rate(s, z, wbar, &a, &b);
+        const double dch = gamma * chihat_gain(s) * (dwbar * z + wbar * chi) / (1 - gamma * b);
+        dw_at(s, z, wbar, *chihat, &wz, &wwb, &wch);
+        *slope = -s->h + wz * chi + wwb * dwbar + wch * dch;
+    }
     return -s->h * v + last_w(s, z, wbar, *chihat);
 }
 
@@ -349,6 +367,6 @@ int ctl_row_layer(const ctl_sub *s, const ctl_work *w, double gamma, double ach,
 
 double ctl_vrate(const ctl_sub *s, const ctl_work *w, double v, double chihat)
 {
-    double wbar, z = last_terms(s, w, v, &wbar);
+    double wbar, chi, z = last_terms(s, w, v, &wbar, &chi);
     return -s->h * v + last_w(s, z, wbar, chihat);
 }

@@ -243,14 +243,168 @@ static int pn_initialize(SUNNonlinearSolver nls)
     return SUN_NLS_SUCCESS;
 }
 
-/* Residual of actuator row j of the BDF system as a function of its
- * correction c, with chihat_j following v_j through its own row:
- * rl1*zn1_v + c - gamma * v'(ypred_v + c, chihat(ypred_v + c)); *chihat is
- * that chihat_j. */
-static double row_res(const cl_model *m, size_t j, double a, double gamma, double vp, double c,
-                      double ach, double chp, double *chihat)
+/* Actuator row j of the BDF system at one Newton iterate: a = rl1 zn1_v,
+ * vp the predicted v_j, and for chihat_j's row ach = rl1 zn1_chihat and chp
+ * the predicted chihat_j. */
+typedef struct row {
+    const cl_model *m;
+    size_t j;
+    double a, gamma, vp, ach, chp;
+} row;
+
+/* The row's residual as a function of v_j's correction c, with chihat_j
+ * following v_j through its own row: a + c - gamma v'(vp + c, chihat(vp +
+ * c)); *chihat is that chihat_j, and *slope (unless NULL) the residual's
+ * derivative in c. */
+static double row_res(const row *r, double c, double *chihat, double *slope)
 {
-    return a + c - gamma * cl_vrate_row(m, j, vp + c, gamma, ach, chp, chihat);
+    double d, f = r->a + c - r->gamma * cl_vrate_row(r->m, r->j, r->vp + c, r->gamma, r->ach,
+                                                     r->chp, chihat, slope ? &d : NULL);
+    if (slope) *slope = 1 - r->gamma * d;
+    return f;
+}
+
+/* Newton on the row with its exact slope, from c0 (whose residual f0 and
+ * slope d0 are given): where the residual is smooth, two or three steps take
+ * it to roundoff. Returns 1 with the root in *c and its chihat_j in *ch once
+ * a step is within 2 roundoffs of v_j; 0 when a step fails (a slope that is
+ * not positive, a residual that does not halve, one that is not finite),
+ * which is how a step across the sliding layer shows. Every point it
+ * evaluates narrows the bracket [*lo, *hi] (residual <= 0 at *lo, >= 0 at
+ * *hi, which start at -inf and +inf). */
+static int row_newton(const row *r, double c0, double f0, double d0, double *c, double *ch,
+                      double *lo, double *flo, double *chlo, double *hi, double *fhi,
+                      double *chhi)
+{
+    double x = c0, f = f0, d = d0, chx = *ch, fprev = INFINITY;
+    for (int it = 0; it < 8; it++) {
+        if (!isfinite(f)) return 0;
+        if (f <= 0 && x > *lo) {
+            *lo = x;
+            *flo = f;
+            *chlo = chx;
+        }
+        if (f >= 0 && x < *hi) {
+            *hi = x;
+            *fhi = f;
+            *chhi = chx;
+        }
+        const double dx = -f / d;
+        if (!(fabs(f) <= 0.5 * fprev) || !(d > 0) || !isfinite(dx)) return 0;
+        if (f == 0 || fabs(dx) <= 2 * DBL_EPSILON * fabs(r->vp + x)) {
+            *c = x;
+            *ch = chx;
+            return 1;
+        }
+        if (!(x + dx > *lo && x + dx < *hi)) return 0;
+        fprev = fabs(f);
+        x += dx;
+        f = row_res(r, x, &chx, &d);
+    }
+    return 0;
+}
+
+/* The row's root by bracketing: from c0 (residual f0, chihat ch0) steps
+ * downhill, doubling, until the residual changes sign, unless [lo, hi]
+ * brackets it already; a bracket many sliding layers wide is cut at the
+ * layer; then bisection with Illinois secant steps to full precision.
+ * Returns 1 with the root in *c and its chihat_j in *ch, 0 when no bracket
+ * was found (the Newton value stays). */
+static int row_bracket(const row *r, double c0, double f0, double ch0, double lo, double flo,
+                       double chlo, double hi, double fhi, double chhi, double *c, double *ch)
+{
+    if (!(isfinite(lo) && isfinite(hi) && lo < hi)) {
+        lo = hi = c0;
+        flo = fhi = f0;
+        chlo = chhi = ch0;
+        /* Bracket: step away from c0 in the downhill direction, doubling. */
+        double step =
+            fmax(1e-8 * fmax(fabs(r->vp + c0), 1.0), fabs(f0) / (1.0 + r->gamma * 1e3));
+        int ok = 0;
+        for (int it = 0; it < 200; it++) {
+            if (flo > 0) {
+                hi = lo;
+                fhi = flo;
+                chhi = chlo;
+                lo = hi - step;
+                flo = row_res(r, lo, &chlo, NULL);
+            } else {
+                lo = hi;
+                flo = fhi;
+                chlo = chhi;
+                hi = lo + step;
+                fhi = row_res(r, hi, &chhi, NULL);
+            }
+            if (!isfinite(flo) || !isfinite(fhi)) break;
+            if ((flo <= 0 && fhi >= 0)) {
+                ok = 1;
+                break;
+            }
+            step *= 2;
+        }
+        if (!ok) return 0;
+    }
+    /* A bracket much wider than the sliding layer is cut at the layer's
+     * middle and its edges, where w of (39) turns over: the residual is a
+     * step there, on which secant steps gain little more than a bit each
+     * (up to 39 steps a row were seen); on either side of the cuts
+     * it is smooth. */
+    double vk, dvk;
+    if (cl_row_layer(r->m, r->j, r->gamma, r->ach, r->chp, r->vp + lo, r->vp + hi, &vk, &dvk) &&
+        hi - lo > 8 * dvk) {
+        const double cut[3] = {vk - r->vp, vk - r->vp - dvk, vk - r->vp + dvk};
+        for (int q = 0; q < 3; q++) {
+            if (!(cut[q] > lo && cut[q] < hi)) continue;
+            double chc, fc = row_res(r, cut[q], &chc, NULL);
+            if (fc <= 0) {
+                lo = cut[q];
+                flo = fc;
+                chlo = chc;
+            } else {
+                hi = cut[q];
+                fhi = fc;
+                chhi = chc;
+            }
+        }
+    }
+    /* Bisection with an Illinois secant step, to full precision: the
+     * row's residual, not just v_j, must vanish, or the next linear solve
+     * (with a Jacobian whose slope in this row is stale) spreads it over
+     * the other components. glo and ghi are the residuals the secant
+     * uses: flo and fhi, the one of an end kept twice halved. The end
+     * kept is the one of smaller true residual, with the chihat_j its
+     * evaluation gave. */
+    int side = 0;
+    double glo = flo, ghi = fhi;
+    for (int it = 0;
+         it < 200 && hi - lo > 4e-16 * fmax(fabs(r->vp + lo), fabs(r->vp + hi)) + 1e-300; it++) {
+        double x = (lo * ghi - hi * glo) / (ghi - glo), chx;
+        if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+        double fx = row_res(r, x, &chx, NULL);
+        if (fx == 0) {
+            lo = hi = x;
+            flo = fhi = 0;
+            chlo = chhi = chx;
+            break;
+        }
+        if (fx < 0) {
+            lo = x;
+            glo = flo = fx;
+            chlo = chx;
+            if (side == -1) ghi *= 0.5;
+            side = -1;
+        } else {
+            hi = x;
+            ghi = fhi = fx;
+            chhi = chx;
+            if (side == 1) glo *= 0.5;
+            side = 1;
+        }
+    }
+    const int at_lo = fabs(flo) < fabs(fhi);
+    *c = at_lo ? lo : hi;
+    *ch = at_lo ? chlo : chhi;
+    return 1;
 }
 
 /* Solves every actuator row exactly for its correction, the rest held; adds
@@ -273,98 +427,18 @@ static int project(pn *p, N_Vector ycor, void *cvode)
     if (cl_prepare_rows(m, tcur, y, N_VGetArrayPointer(fn)) != 0) return 1;
     for (size_t j = 0; j < cl_nsub(m); j++) {
         const size_t iv = cl_v_index(m, j), ich = cl_chihat_index(m, j);
-        const double a = rl1 * z1[iv], vp = yp[iv], c0 = yc[iv];
-        const double ach = rl1 * z1[ich], chp = yp[ich];
-        double chlo, lo = c0, hi = c0, flo = row_res(m, j, a, gamma, vp, lo, ach, chp, &chlo);
-        double fhi = flo, chhi = chlo;
-        if (flo == 0) continue;
-        /* Bracket: step away from c0 in the downhill direction, doubling. */
-        double step = fmax(1e-8 * fmax(fabs(vp + c0), 1.0), fabs(flo) / (1.0 + gamma * 1e3));
-        int ok = 0;
-        for (int it = 0; it < 200; it++) {
-            if (flo > 0) {
-                hi = lo;
-                fhi = flo;
-                chhi = chlo;
-                lo = hi - step;
-                flo = row_res(m, j, a, gamma, vp, lo, ach, chp, &chlo);
-            } else {
-                lo = hi;
-                flo = fhi;
-                chlo = chhi;
-                hi = lo + step;
-                fhi = row_res(m, j, a, gamma, vp, hi, ach, chp, &chhi);
-            }
-            if (!isfinite(flo) || !isfinite(fhi)) break;
-            if ((flo <= 0 && fhi >= 0)) {
-                ok = 1;
-                break;
-            }
-            step *= 2;
-        }
-        if (!ok) continue; /* leave the Newton value */
-        /* A bracket much wider than the sliding layer is cut at the layer's
-         * middle and its edges, where w of (39) turns over: the residual is a
-         * step there, on which secant steps gain little more than a bit each
-         * (up to 39 steps a row were seen); on either side of the cuts
-         * it is smooth. */
-        double vk, dvk;
-        if (cl_row_layer(m, j, gamma, ach, chp, vp + lo, vp + hi, &vk, &dvk) && hi - lo > 8 * dvk) {
-            const double cut[3] = {vk - vp, vk - vp - dvk, vk - vp + dvk};
-            for (int q = 0; q < 3; q++) {
-                if (!(cut[q] > lo && cut[q] < hi)) continue;
-                double ch, fc = row_res(m, j, a, gamma, vp, cut[q], ach, chp, &ch);
-                if (fc <= 0) {
-                    lo = cut[q];
-                    flo = fc;
-                    chlo = ch;
-                } else {
-                    hi = cut[q];
-                    fhi = fc;
-                    chhi = ch;
-                }
-            }
-        }
-        /* Bisection with an Illinois secant step, to full precision: the
-         * row's residual, not just v_j, must vanish, or the next linear solve
-         * (with a Jacobian whose slope in this row is stale) spreads it over
-         * the other components. glo and ghi are the residuals the secant
-         * uses: flo and fhi, the one of an end kept twice halved. The end
-         * kept is the one of smaller true residual, with the chihat_j its
-         * evaluation gave. */
-        int side = 0;
-        double glo = flo, ghi = fhi;
-        for (int it = 0; it < 200 && hi - lo > 4e-16 * fmax(fabs(vp + lo), fabs(vp + hi)) + 1e-300;
-             it++) {
-            double c = (lo * ghi - hi * glo) / (ghi - glo), ch;
-            if (!(c > lo && c < hi)) c = 0.5 * (lo + hi);
-            double fc = row_res(m, j, a, gamma, vp, c, ach, chp, &ch);
-            if (fc == 0) {
-                lo = hi = c;
-                flo = fhi = 0;
-                chlo = chhi = ch;
-                break;
-            }
-            if (fc < 0) {
-                lo = c;
-                glo = flo = fc;
-                chlo = ch;
-                if (side == -1) ghi *= 0.5;
-                side = -1;
-            } else {
-                hi = c;
-                ghi = fhi = fc;
-                chhi = ch;
-                if (side == 1) glo *= 0.5;
-                side = 1;
-            }
-        }
-        const int at_lo = fabs(flo) < fabs(fhi);
-        const double c = at_lo ? lo : hi;
+        const row r = {m, j, rl1 * z1[iv], gamma, yp[iv], rl1 * z1[ich], yp[ich]};
+        const double c0 = yc[iv];
+        double ch0, d0, f0 = row_res(&r, c0, &ch0, &d0);
+        if (f0 == 0) continue;
+        double lo = -INFINITY, hi = INFINITY, flo = 0, fhi = 0, chlo = 0, chhi = 0, c, ch = ch0;
+        if (!row_newton(&r, c0, f0, d0, &c, &ch, &lo, &flo, &chlo, &hi, &fhi, &chhi) &&
+            !row_bracket(&r, c0, f0, ch0, lo, flo, chlo, hi, fhi, chhi, &c, &ch))
+            continue; /* leave the Newton value */
         dl[iv] += c - c0;
         yc[iv] = c;
         /* chihat_j from its own row at the new v_j. */
-        const double cch = (at_lo ? chlo : chhi) - chp;
+        const double cch = ch - r.chp;
         dl[ich] += cch - yc[ich];
         yc[ich] = cch;
         p->u->projections++;

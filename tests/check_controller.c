@@ -176,6 +176,40 @@ START_TEST(exact_last_step_derivatives)
 }
 END_TEST
 
+/* The slope of the actuator row's v' in v, chihat following through its own
+ * row, against central differences, for both last steps, at points across
+ * the layer (v where z_{n+1} = 0, +-1 and +-3 half-widths) and away from it. */
+static void check_row_slope(ctl_last_step ls)
+{
+    make(CTL_II, ls, 2.0);
+    double x[1], phi[1], f[1], yd[9], y[9];
+    ctl_in in = input(x, phi, f);
+    memcpy(y, Y, sizeof y);
+    y[1] = 0.05;
+    y[3] = -8.6; /* z_rest = 8: g'(v) = 0.36 where z_{n+1} = 0 */
+    ctl_rhs(&S, &W, &in, y, yd);
+    const double gamma = 0.02, ach = 0.003, chp = y[1];
+    const double vk = 10 * atanh(-W.z_rest / 10);
+    const double at[] = {vk, vk - 0.4, vk + 0.4, vk - 1.2, vk + 1.2, 3.0, -25.0, 40.0};
+    for (size_t i = 0; i < sizeof at / sizeof at[0]; i++) {
+        const double v = at[i], h = 1e-6 * (1 + fabs(v));
+        double ch, slope, chp1, chm1;
+        const double f0 = ctl_vrate_row(&S, &W, v, gamma, ach, chp, &ch, &slope);
+        const double fp = ctl_vrate_row(&S, &W, v + h, gamma, ach, chp, &chp1, NULL);
+        const double fm = ctl_vrate_row(&S, &W, v - h, gamma, ach, chp, &chm1, NULL);
+        ck_assert(isfinite(f0));
+        ck_assert_double_eq_tol(slope, (fp - fm) / (2 * h), 1e-6 * (1 + fabs(slope)));
+    }
+    teardown();
+}
+
+START_TEST(row_slope)
+{
+    check_row_slope(CTL_BOUNDING);
+    check_row_slope(CTL_NUSSBAUM);
+}
+END_TEST
+
 /* The layer of the actuator row: z_{n+1} = 0 at its middle, w = -a x /
  * sqrt(x^2 + 1) with |x| = 1 at its edges (a = chihat wbar barely changes
  * across a layer this thin), and none for Nussbaum or where |z_rest| >= uM. */
@@ -196,12 +230,12 @@ START_TEST(row_layer)
     double vk2, dv2;
     ck_assert_int_eq(ctl_row_layer(&S, &W, gamma, ach, chp, vk + dv, INFINITY, &vk2, &dv2), 0);
     ck_assert_int_eq(ctl_row_layer(&S, &W, gamma, ach, chp, -INFINITY, vk - dv, &vk2, &dv2), 0);
-    const double w0 = ctl_vrate_row(&S, &W, vk, gamma, ach, chp, &ch) + 5 * vk;
+    const double w0 = ctl_vrate_row(&S, &W, vk, gamma, ach, chp, &ch, NULL) + 5 * vk;
     ck_assert_double_eq_tol(w0, 0, 1e-9);
     for (int side = -1; side <= 1; side += 2) {
         const double v1 = vk + side * dv, v30 = vk + side * 30 * dv;
-        const double w1 = ctl_vrate_row(&S, &W, v1, gamma, ach, chp, &ch) + 5 * v1;
-        const double w30 = ctl_vrate_row(&S, &W, v30, gamma, ach, chp, &ch) + 5 * v30;
+        const double w1 = ctl_vrate_row(&S, &W, v1, gamma, ach, chp, &ch, NULL) + 5 * v1;
+        const double w30 = ctl_vrate_row(&S, &W, v30, gamma, ach, chp, &ch, NULL) + 5 * v30;
         /* x / sqrt(x^2 + 1) at 1 and at 30 */
         ck_assert_double_eq_tol(w1 / w30, (1 / sqrt(2)) / (30 / sqrt(901)), 0.01);
     }
@@ -237,6 +271,7 @@ int main(void)
                                   section3_by_hand,
                                   lyapunov_and_nussbaum,
                                   exact_last_step_derivatives,
+                                  row_slope,
                                   row_layer,
                                   initial_state,
                                   NULL};

@@ -63,9 +63,10 @@ size_t cl_nsub(const cl_model *m);
 size_t cl_v_index(const cl_model *m, size_t j);
 
 /* For the projected Newton iteration: v_j' at v_j with chihat_j from its own
- * row of the BDF system, the rest held at the last evaluation (ctl_vrate_row). */
+ * row of the BDF system, the rest held at the last evaluation, and its slope
+ * in v_j unless slope is NULL (ctl_vrate_row). */
 double cl_vrate_row(const cl_model *m, size_t j, double v, double gamma, double ach, double chp,
-                    double *chihat);
+                    double *chihat, double *slope);
 /* The sliding layer of actuator row j along v_j (ctl_row_layer). */
 int cl_row_layer(const cl_model *m, size_t j, double gamma, double ach, double chp, double vlo,
                  double vhi, double *v, double *dv);

@@ -107,9 +107,10 @@ void ctl_dw(const ctl_sub *s, const ctl_work *w, double chihat, double *dz, doub
  * the last evaluation: v' at v, with chihat from its own row of the BDF
  * system, ach + (chihat - chp) - gamma chihat' = 0, which is affine in chihat
  * ((39), or X' of the Nussbaum law); ach = rl1 zn1 and chp = the predicted
- * chihat. The chihat found goes to *chihat. */
+ * chihat. The chihat found goes to *chihat, and, unless slope is NULL, the
+ * derivative of this v' in v (chihat following) to *slope. */
 double ctl_vrate_row(const ctl_sub *s, const ctl_work *w, double v, double gamma, double ach,
-                     double chp, double *chihat);
+                     double chp, double *chihat, double *slope);
 
 /* Where the row of ctl_vrate_row turns over: w of (39) is
  * -a x / sqrt(x^2 + 1) with a = chihat wbar and x = a z_{n+1} / vartheta, a
