@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+"""How Example 1's accuracy spreads over initial states, with the settings
+given (not a test): for x11(0) = 0.970, 0.971, ..., 1.030 it runs Example 1
+with the settings and against its own tight run (rtol 1e-11, atol 1e-13),
+and prints, over the 25 states 0.988 to 1.012 and over all 61, the mean
+steps, the median and largest deviation of any e_j from the tight run over
+all output samples, and how many are above 1e-4; then x11(0) = 1 itself.
+One run's deviation at rtol 1e-6 is a draw from this spread
+(docs/solver.md), which is what a change of the solver should be judged by.
+Runs two at a time; about 4 s on this machine.
+
+    scripts/spread.py [--cfii BIN] [PATH=VALUE]...
+"""
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cfiimetrics import run_cfii  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SCENARIO = os.path.join(ROOT, "scenarios", "example1.yaml")
+TIGHT = ["solver.rtol=1e-11", "solver.atol=1e-13", "solver.max_steps=10000000"]
+
+
+def one(cfii, sets, x):
+    """(x11(0), steps, largest abs(e_j - e_j tight)) of one initial state."""
+    with tempfile.TemporaryDirectory() as d:
+        x0 = [f"plant.states.x11.init={x:.3f}"]
+        _, tight = run_cfii(cfii, SCENARIO, x0 + TIGHT, d, "tight")
+        data, rows = run_cfii(cfii, SCENARIO, x0 + sets, d, "run")
+        if data is None or data["status"] not in ("ok", "bound failed") or not tight:
+            sys.exit(f"cfii: spread.py: the run at x11(0) = {x:.3f} failed: "
+                     f"{data['message'] if data else 'no summary'}")
+        cols = [c for c in tight[0] if c.endswith(".e")]
+        dev = max(abs(a[c] - b[c]) for a, b in zip(rows, tight) for c in cols)
+        return x, data["solver"]["steps"], dev
+
+
+def main():
+    args = sys.argv[1:]
+    cfii = os.path.join(ROOT, "build", "cfii")
+    if args[:1] == ["--cfii"]:
+        if len(args) < 2:
+            sys.exit("cfii: spread.py: --cfii needs a program (usage: scripts/spread.py "
+                     "[--cfii BIN] [PATH=VALUE]...)")
+        cfii, args = args[1], args[2:]
+    bad = [a for a in args if "=" not in a or a.startswith("-")]
+    if bad:
+        print(f"cfii: spread.py: not a PATH=VALUE setting: {bad[0]} (usage: scripts/spread.py "
+              "[--cfii BIN] [PATH=VALUE]...)", file=sys.stderr)
+        sys.exit(2)
+    if not (os.path.isfile(cfii) and os.access(cfii, os.X_OK)):
+        print(f"cfii: spread.py: {cfii} is not an executable file (scripts/build.sh builds it)",
+              file=sys.stderr)
+        sys.exit(2)
+    # The settings checked once, with cfii's own message (exit 2).
+    sets = [a for kv in args for a in ("--set", kv)]
+    chk = subprocess.run([cfii, "check", SCENARIO, *sets], capture_output=True, text=True)
+    if chk.returncode != 0:
+        sys.stderr.write(chk.stderr)
+        sys.exit(2)
+    xs = [round(0.970 + 0.001 * k, 3) for k in range(61)]
+    with ThreadPoolExecutor(2) as ex:
+        res = list(ex.map(lambda x: one(cfii, args, x), xs))
+    print(f"Example 1 with {' '.join(args) or 'the defaults'} ({cfii}):")
+    for label, rs in [("x11(0) = 0.988 to 1.012", [r for r in res if 0.9875 < r[0] < 1.0125]),
+                      ("x11(0) = 0.970 to 1.030", res)]:
+        devs = sorted(r[2] for r in rs)
+        print(f"  {label}: {len(rs)} runs, mean steps {statistics.mean(r[1] for r in rs):.0f}, "
+              f"median deviation {statistics.median(devs):.1e}, largest {devs[-1]:.1e}, "
+              f"{sum(d > 1e-4 for d in devs)} above 1e-4")
+    x, steps, dev = next(r for r in res if r[0] == 1.0)
+    print(f"  x11(0) = 1: {steps} steps, deviation {dev:.1e}")
+
+
+if __name__ == "__main__":
+    main()
