@@ -12,7 +12,7 @@ happens. Then the spread of that deviation for Example 1 over 25 initial
 states x11(0) = 0.988 to 1.012, at both tolerances, both v_scale rules, and
 with and without the BDF restarts at saturation events; and over 61 initial
 states x11(0) = 0.970 to 1.030 with the defaults at rtol 1e-6 and 1e-7.
-Writes docs/accuracy.md (or the file given). Takes about a minute.
+Writes docs/accuracy.md (or the file given). Takes about half a minute.
 
     scripts/accuracy.py [OUT.md]
 """
@@ -121,9 +121,9 @@ def main():
             + "\n".join(spread) + "\n\n"
             "## Example 1 over 61 initial states\n\n"
             "x11(0) = 0.970, 0.971, ..., 1.030, each against its own tight run, with the "
-            "defaults (v_scale limit, restarts) at rtol 1e-6 and 1e-7: further from the "
-            "paper's x11(0) = 1 the transient is harder and the deviation at rtol 1e-6 often "
-            "exceeds 1e-4.\n\n"
+            "defaults (v_scale limit, restarts, plant_tol 0.1) at rtol 1e-6 and 1e-7: "
+            "further from the paper's x11(0) = 1 the start-up transient is harder "
+            "(`scripts/spread.py` gives the same spread for any settings).\n\n"
             + "\n".join(wide) + "\n")
     write_doc(out, text, echo=False)
 

@@ -379,6 +379,11 @@ size_t cl_size(const cl_model *m)
     return m->ny;
 }
 
+size_t cl_nplant(const cl_model *m)
+{
+    return m->nx + m->nd;
+}
+
 size_t cl_nsub(const cl_model *m)
 {
     return m->s->nsub;

@@ -286,8 +286,8 @@ void ctl_rhs(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y, d
 }
 
 /* The partials of w at z = z_{n+1}, wbar and chihat. */
-static void dw_at(const ctl_sub *s, double z, double wbar, double chihat, double *dz,
-                  double *dwbar, double *dchihat)
+static void dw_at(const ctl_sub *s, double z, double wbar, double chihat, double *dz, double *dwbar,
+                  double *dchihat)
 {
     if (s->last_step == CTL_NUSSBAUM) {
         const double X = chihat;

@@ -11,19 +11,22 @@
  *  - the nonlinear solver is CVODE's own Newton iteration (the control flow of
  *    SUNDIALS' sunnonlinsol_newton, CVODE's convergence test) with one extra
  *    step: after each Newton update every actuator row of the BDF system is
- *    solved exactly for v_j by a bracketed scalar root find, holding the other
+ *    solved exactly for v_j by a scalar root find, holding the other
  *    components but chihat_j, whose row is affine in it and is solved with
  *    v_j. Along v_j only g, chi, z_{n+1} and wbar change, so the scalar
- *    residual is cheap (cl_vrate_row); a bracket many sliding layers wide is
- *    first cut at the layer (cl_row_layer). The converged point is still the BDF
- *    solution; only the path of the iteration changes, and a Newton iterate
- *    can no longer overshoot across the thin sliding layer of (39).
+ *    residual and its slope are cheap (cl_vrate_row): Newton on the row
+ *    first, and where a step fails (across the layer) a bracket, cut at the
+ *    sliding layer when it is many layers wide (cl_row_layer), then Illinois
+ *    steps. The converged point is still the BDF solution; only the path of
+ *    the iteration changes, and a Newton iterate can no longer overshoot
+ *    across the thin sliding layer of (39).
  * `solver.newton: stock` gives CVODE's own Newton solver instead. Where an
  * input enters or leaves saturation (|v_j| = uM_j, the kink of (3)), CVODE's
  * root finding stops the step and the BDF history restarts there. v_j's
  * error weight is relative to the input it commands, min(|v_j|, uM_j), not
  * to |v_j| (`solver.v_scale: limit`): past the limit v_j's absolute error
- * decides when the input leaves it again.
+ * decides when the input leaves it again. The plant's and the disturbances'
+ * states are integrated to solver.plant_tol (0.1) times rtol and atol.
  */
 #include "cfii/integrator.h"
 
@@ -65,9 +68,9 @@ typedef struct ud {
     const size_t *colptr, *rowind;
     size_t *vidx; /* per subsystem: index of v_j, and its saturation limit */
     double *uM;
-    double rtol; /* solver.v_scale: limit: the weights (ewt_fn) */
-    const double *atol;
-    int timing; /* solver.timing: clock the parts below (integ_stats) */
+    const double *rtol, *atol; /* per component, for the weights (ewt_fn) */
+    int v_limit;               /* solver.v_scale: limit */
+    int timing;                /* solver.timing: clock the parts below (integ_stats) */
     double t_rhs, t_jac, t_setup, t_solve, t_proj;
     long rhs_jac, projections;
     char errbuf[1024]; /* CVODE's last error message */
@@ -171,10 +174,13 @@ static int root_fn(sunrealtype t, N_Vector y, sunrealtype *g, void *data)
     return 0;
 }
 
-/* The error weights: CVODE's own, 1 / (rtol |y_i| + atol_i), except that
- * v_j's relative tolerance applies to min(|v_j|, uM_j), the input it
- * commands: beyond the limit the plant sees uM_j whatever v_j is, but v_j's
- * absolute error decides when the input leaves the limit again. Never
+/* The error weights: CVODE's own, 1 / (rtol_i |y_i| + atol_i), with the
+ * plant's and the disturbances' states at solver.plant_tol times rtol and
+ * atol (their errors are what e_j measures, and while an input is saturated
+ * the loop is open around them), and, with solver.v_scale: limit, v_j's
+ * relative tolerance applied to min(|v_j|, uM_j), the input it commands:
+ * beyond the limit the plant sees uM_j whatever v_j is, but v_j's absolute
+ * error decides when the input leaves the limit again. v_j's weight is never
  * below 64 roundoffs of v_j, which CVODE would refuse as too much accuracy. */
 static int ewt_fn(N_Vector y, N_Vector ewt, void *data)
 {
@@ -183,11 +189,11 @@ static int ewt_fn(N_Vector y, N_Vector ewt, void *data)
     double *w = N_VGetArrayPointer(ewt);
     const size_t ny = cl_size(u->m);
     for (size_t i = 0; i < ny; i++)
-        w[i] = 1 / (u->rtol * fabs(yy[i]) + u->atol[i]);
-    for (size_t j = 0; j < cl_nsub(u->m); j++) {
+        w[i] = 1 / (u->rtol[i] * fabs(yy[i]) + u->atol[i]);
+    for (size_t j = 0; u->v_limit && j < cl_nsub(u->m); j++) {
         const size_t i = u->vidx[j];
         const double a = fabs(yy[i]);
-        w[i] = 1 / fmax(u->rtol * fmin(a, u->uM[j]) + u->atol[i], 64 * DBL_EPSILON * a);
+        w[i] = 1 / fmax(u->rtol[i] * fmin(a, u->uM[j]) + u->atol[i], 64 * DBL_EPSILON * a);
     }
     return 0;
 }
@@ -258,8 +264,9 @@ typedef struct row {
  * derivative in c. */
 static double row_res(const row *r, double c, double *chihat, double *slope)
 {
-    double d, f = r->a + c - r->gamma * cl_vrate_row(r->m, r->j, r->vp + c, r->gamma, r->ach,
-                                                     r->chp, chihat, slope ? &d : NULL);
+    double d, f = r->a + c -
+                  r->gamma * cl_vrate_row(r->m, r->j, r->vp + c, r->gamma, r->ach, r->chp, chihat,
+                                          slope ? &d : NULL);
     if (slope) *slope = 1 - r->gamma * d;
     return f;
 }
@@ -273,8 +280,7 @@ static double row_res(const row *r, double c, double *chihat, double *slope)
  * evaluates narrows the bracket [*lo, *hi] (residual <= 0 at *lo, >= 0 at
  * *hi, which start at -inf and +inf). */
 static int row_newton(const row *r, double c0, double f0, double d0, double *c, double *ch,
-                      double *lo, double *flo, double *chlo, double *hi, double *fhi,
-                      double *chhi)
+                      double *lo, double *flo, double *chlo, double *hi, double *fhi, double *chhi)
 {
     double x = c0, f = f0, d = d0, chx = *ch, fprev = INFINITY;
     for (int it = 0; it < 8; it++) {
@@ -318,8 +324,7 @@ static int row_bracket(const row *r, double c0, double f0, double ch0, double lo
         flo = fhi = f0;
         chlo = chhi = ch0;
         /* Bracket: step away from c0 in the downhill direction, doubling. */
-        double step =
-            fmax(1e-8 * fmax(fabs(r->vp + c0), 1.0), fabs(f0) / (1.0 + r->gamma * 1e3));
+        double step = fmax(1e-8 * fmax(fabs(r->vp + c0), 1.0), fabs(f0) / (1.0 + r->gamma * 1e3));
         int ok = 0;
         for (int it = 0; it < 200; it++) {
             if (flo > 0) {
@@ -848,7 +853,7 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
 {
     cfii_status rc = CFII_ENOMEM;
     SUNContext ctx = NULL;
-    N_Vector y = NULL, atol = NULL;
+    N_Vector y = NULL, atol = NULL, rtol = NULL;
     SUNMatrix A = NULL;
     SUNLinearSolver LS = NULL;
     SUNNonlinearSolver NLS = NULL;
@@ -867,7 +872,7 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     /* CVODE clones its vectors from y: one pass for its linear combinations
      * (prediction, history updates) instead of one per term. */
     N_VEnableFusedOps_Serial(y, SUNTRUE);
-    if (!(atol = N_VClone(y)) || !(u.ewt = N_VClone(y))) goto out;
+    if (!(atol = N_VClone(y)) || !(rtol = N_VClone(y)) || !(u.ewt = N_VClone(y))) goto out;
     cl_jac_pattern(m, &u.nnz, &u.colptr, &u.rowind, &u.ngroups);
     const scn_linsol lsk = pick_linsol(o, ny, u.nnz);
     stats->linear_solver = lsk;
@@ -879,9 +884,14 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     if ((rc = cl_initial(m, N_VGetArrayPointer(y), msg))) goto out;
     rc = CFII_ESOLVER;
     N_VConst(o->atol, atol);
+    N_VConst(o->rtol, rtol);
     if (o->atol_v > 0)
         for (size_t j = 0; j < cl_nsub(m); j++)
             N_VGetArrayPointer(atol)[cl_v_index(m, j)] = o->atol_v;
+    for (size_t i = 0; i < cl_nplant(m); i++) {
+        N_VGetArrayPointer(rtol)[i] *= o->plant_tol;
+        N_VGetArrayPointer(atol)[i] *= o->plant_tol;
+    }
 
     if (!(cv = CVodeCreate(CV_BDF, ctx))) goto out;
     u.cvode = cv;
@@ -904,12 +914,10 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
         u.uM[j] = info.uM;
     }
     rc = CFII_ESOLVER;
-    if (o->v_scale == SCN_VSCALE_LIMIT) {
-        u.rtol = o->rtol;
-        u.atol = N_VGetArrayPointer(atol);
-        CK(CVodeWFtolerances(cv, ewt_fn));
-    } else
-        CK(CVodeSVtolerances(cv, o->rtol, atol));
+    u.rtol = N_VGetArrayPointer(rtol);
+    u.atol = N_VGetArrayPointer(atol);
+    u.v_limit = o->v_scale == SCN_VSCALE_LIMIT;
+    CK(CVodeWFtolerances(cv, ewt_fn));
     rc = CFII_ENOMEM;
     if (u.sparse) {
 #ifdef CFII_HAVE_KLU
@@ -1019,6 +1027,7 @@ out:
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
     if (u.ewt) N_VDestroy(u.ewt);
+    if (rtol) N_VDestroy(rtol);
     if (atol) N_VDestroy(atol);
     if (y) N_VDestroy(y);
     free(u.jtmp);

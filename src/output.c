@@ -646,6 +646,7 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
             scn_linsol_name(st->linear_solver), st->jac_nnz, st->jac_groups, st->restarts);
     json_kv(f, ", ", "rtol", s->solver.rtol);
     json_kv(f, ", ", "atol", s->solver.atol);
+    json_kv(f, ", ", "plant_tol", s->solver.plant_tol);
     json_ks(f, ", ", "v_scale", scn_vscale_name(s->solver.v_scale));
     json_kv(f, ", ", "time_total", st->time_total);
     if (s->solver.timing) {

@@ -1264,11 +1264,12 @@ static cfii_status read_solver(rd *r, yaml_node_t *n)
                                        "saturation_restart",
                                        "timing",
                                        "v_scale",
+                                       "plant_tol",
                                        NULL};
     static const char *const jacs[] = {"hybrid", "dq", NULL};
     static const char *const newtons[] = {"projected", "stock", NULL};
     scn_solver *o = &r->s->solver;
-    yaml_node_t *vals[17];
+    yaml_node_t *vals[18];
     cfii_status rc = get_map(r, n, "solver", keys, vals);
     if (rc) return rc;
     double *dbl[] = {&o->rtol, &o->atol, &o->atol_v};
@@ -1335,6 +1336,16 @@ static cfii_status read_solver(rd *r, yaml_node_t *n)
         if ((rc = get_choice(r, vals[16], "solver.v_scale", vscales, &v))) return rc;
         o->v_scale = (scn_vscale)v;
     }
+    if (vals[17]) {
+        if ((rc = get_num(r, vals[17], "solver.plant_tol", &o->plant_tol))) return rc;
+        if (!(o->plant_tol > 0 && o->plant_tol <= 1))
+            return err(r, vals[17], "solver.plant_tol must be in (0, 1], not %g", o->plant_tol);
+    }
+    if ((vals[0] || vals[17]) && o->rtol * o->plant_tol < 1e-14)
+        return err(r, vals[17] ? vals[17] : vals[0],
+                   "solver.rtol %g times solver.plant_tol %g is below what double precision "
+                   "resolves (1e-14)",
+                   o->rtol, o->plant_tol);
     return CFII_OK;
 }
 
@@ -1714,6 +1725,7 @@ cfii_status scn_load_buffer(const char *path, const unsigned char *buf, size_t l
     s->solver = (scn_solver){.rtol = 1e-6,
                              .atol = 1e-8,
                              .atol_v = 0,
+                             .plant_tol = 0.1,
                              .max_steps = 50000,
                              .max_order = 5,
                              .nonlin_conv_coef = 0.1,

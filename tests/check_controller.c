@@ -267,13 +267,8 @@ END_TEST
 
 int main(void)
 {
-    const TTest *const tests[] = {saturation_model,
-                                  section3_by_hand,
-                                  lyapunov_and_nussbaum,
-                                  exact_last_step_derivatives,
-                                  row_slope,
-                                  row_layer,
-                                  initial_state,
-                                  NULL};
+    const TTest *const tests[] = {
+        saturation_model, section3_by_hand, lyapunov_and_nussbaum, exact_last_step_derivatives,
+        row_slope,        row_layer,        initial_state,         NULL};
     return run_tests("controller", "core", NULL, NULL, 0, tests);
 }

@@ -103,12 +103,14 @@ static double e_deviation(const run_result *a, const run_result *b)
 
 START_TEST(default_tolerance_matches_tight_run)
 {
-    /* cfii's defaults (rtol 1e-6, v_j's tolerance relative to its input)
-     * within 1e-4 of a tight run, for the paper's initial state and three
-     * others near it: the transient's error amplification varies with the
-     * state, and v_scale: state fails this at two of the four. */
-    static const char *const x0[] = {"1", "0.992", "0.998", "1.006"};
-    for (int k = 0; k < 4; k++) {
+    /* cfii's defaults (rtol 1e-6, v_j's tolerance relative to its input,
+     * the plant's and disturbances' states at a tenth of it) within 1e-4 of
+     * a tight run, for the paper's initial state and five others near it:
+     * the transient's error amplification varies with the state. v_scale:
+     * state fails this at two of the first four, and solver.plant_tol: 1 at
+     * 0.975 and 0.985 (6.3e-4 and 2.1e-4). */
+    static const char *const x0[] = {"1", "0.992", "0.998", "1.006", "0.975", "0.985"};
+    for (int k = 0; k < 6; k++) {
         char init[64];
         snprintf(init, sizeof init, "plant.states.x11.init=%s", x0[k]);
         const char *dflt[] = {init}, *tight[] = {init, "solver.rtol=1e-11", "solver.atol=1e-13",

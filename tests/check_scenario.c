@@ -208,6 +208,7 @@ START_TEST(defaults_and_gain_lists)
     ck_assert_double_eq(s->subs[1].gamma_N, 1e-4); /* defaults to psi */
     ck_assert_double_eq(s->solver.rtol, 1e-6);
     ck_assert_int_eq(s->solver.v_scale, SCN_VSCALE_LIMIT);
+    ck_assert_double_eq(s->solver.plant_tol, 0.1);
     ck_assert_double_eq(s->settle, 10);
     scn_free(s);
     /* A path through a missing list is an error, not a silent no-op. */

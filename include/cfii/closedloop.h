@@ -20,6 +20,8 @@ cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg);
 void cl_free(cl_model *m);
 
 size_t cl_size(const cl_model *m);
+/* The plant's and the disturbances' exosystem states, which come first. */
+size_t cl_nplant(const cl_model *m);
 
 /* Initial state at the scenario's start time (controller.md section 5). */
 cfii_status cl_initial(cl_model *m, double *y0, cfii_msg *msg);

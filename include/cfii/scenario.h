@@ -107,6 +107,7 @@ typedef enum scn_vscale { SCN_VSCALE_LIMIT, SCN_VSCALE_STATE } scn_vscale;
 typedef struct scn_solver {
     double rtol, atol;
     double atol_v;       /* absolute tolerance of the actuator states v_j */
+    double plant_tol;    /* the plant's and disturbances' states: this times rtol and atol */
     long max_steps;      /* per output interval */
     double initial_step; /* 0: CVODE's own estimate */
     double max_step;     /* 0: unlimited */
