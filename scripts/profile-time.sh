@@ -38,12 +38,17 @@ parts = [
     ("expressions (muparser, and its sin, cos, pow)",
      r"\[lib\]muparser|mu::|mupEval|expr_eval|__sin|__cos|pow"),
     ("controller and closed loop (cfii's equations, tanh)",
-     r"ctl_|cl_|eval_|last_|chihat|row_res|project|check_finite|tanh|expm1|exp"),
-    ("the nonlinear solver and CVODE's own work", r"pn_|CVode|cv[A-Z]|N_V|Vaxpy|Vlin|VScale"),
+     r"ctl_|cl_|eval_|last_|chihat|dw_at|row_|project|check_finite|tanh|expm1|exp"),
+    ("the nonlinear solver and CVODE's own work",
+     r"pn_|CVode|cv[A-Z]|N_V|Vaxpy|Vlin|VScale|ewt_fn|rhs_fn|root_fn"),
     ("output rows and the CSV (the writer thread; their signals count as the controller)",
      r"nf_double|to_chars|libstdc\+\+\S* 0x|out_row|on_output|writer_|write_row|write_block|"
      r"take_row|_IO_|fwrite"),
-    ("start-up: loading, dynamic linking, the kernel", r"ld-linux|\[kernel|scn_|yaml|_dl_"),
+    # glibc's start-up query of the CPU (the cache sizes), in cfii itself now
+    # that it is linked statically.
+    ("start-up: loading, dynamic linking, the kernel",
+     r"ld-linux|\[kernel|scn_|yaml|_dl_|intel_check_word|handle_intel|get_common_|"
+     r"get_extended_indices|update_active|init_cpu_features|init_cacheinfo|_nettle_cpuid"),
 ]
 tot, share, other = 0.0, [0.0] * len(parts), {}
 for line in open(sys.argv[1]):
