@@ -63,10 +63,10 @@ time: {end: 20, step: 0.01}
 # Tighter than cfii's default rtol 1e-6, at little cost. In the first
 # 0.1 s the Nussbaum gain swings v between the input limits every few
 # milliseconds (|w| up to 4e6), and that amplifies local errors by about
-# 1e3: at rtol 1e-6 the e_j end 1.6e-3 away from a tight solution, 1.9e-4
+# 1e3: at rtol 1e-6 the e_j end 1.8e-3 away from a tight solution, 1.9e-4
 # at 1e-7. The step size is set by a lightly damped closed-loop mode near
-# 770 rad/s, not by the tolerance, so rtol 1e-9 takes 21 % more steps than
-# 1e-6 (49015 against 40588) and lands within 4.1e-6 (docs/accuracy.md,
+# 770 rad/s, not by the tolerance, so rtol 1e-9 takes 35 % more steps than
+# 1e-6 (48302 against 35715) and lands within 4.0e-6 (docs/accuracy.md,
 # scripts/accuracy.py).
 solver: {rtol: 1e-9}
 
