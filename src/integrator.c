@@ -271,77 +271,71 @@ static double row_res(const row *r, double c, double *chihat, double *slope)
     return f;
 }
 
-/* Newton on the row with its exact slope, from c0 (whose residual f0 and
- * slope d0 are given): where the residual is smooth, two or three steps take
- * it to roundoff. Returns 1 with the root in *c and its chihat_j in *ch once
- * a step is within 2 roundoffs of v_j; 0 when a step fails (a slope that is
- * not positive, a residual that does not halve, one that is not finite),
- * which is how a step across the sliding layer shows. Every point it
- * evaluates narrows the bracket [*lo, *hi] (residual <= 0 at *lo, >= 0 at
- * *hi, which start at -inf and +inf). */
-static int row_newton(const row *r, double c0, double f0, double d0, double *c, double *ch,
-                      double *lo, double *flo, double *chlo, double *hi, double *fhi, double *chhi)
+/* A point of a row: v_j's correction c, the row's residual f there and the
+ * chihat_j its evaluation gave. */
+typedef struct rpt {
+    double c, f, ch;
+} rpt;
+
+static rpt row_at(const row *r, double c)
 {
-    double x = c0, f = f0, d = d0, chx = *ch, fprev = INFINITY;
+    rpt q = {c, 0, 0};
+    q.f = row_res(r, c, &q.ch, NULL);
+    return q;
+}
+
+/* Newton on the row with its exact slope, from x0 (its slope d0 given):
+ * where the residual is smooth, two or three steps take it to roundoff.
+ * Returns 1 with the root in *out once a step is within 2 roundoffs of v_j;
+ * 0 when a step fails (a slope that is not positive, a residual that does
+ * not halve, one that is not finite), which is how a step across the
+ * sliding layer shows. Every point it evaluates narrows the bracket
+ * [lo, hi] (residual <= 0 at lo, >= 0 at hi; c at -inf and +inf when none). */
+static int row_newton(const row *r, rpt x0, double d0, rpt *out, rpt *lo, rpt *hi)
+{
+    rpt x = x0;
+    double d = d0, fprev = INFINITY;
     for (int it = 0; it < 8; it++) {
-        if (!isfinite(f)) return 0;
-        if (f <= 0 && x > *lo) {
-            *lo = x;
-            *flo = f;
-            *chlo = chx;
-        }
-        if (f >= 0 && x < *hi) {
-            *hi = x;
-            *fhi = f;
-            *chhi = chx;
-        }
-        const double dx = -f / d;
-        if (!(fabs(f) <= 0.5 * fprev) || !(d > 0) || !isfinite(dx)) return 0;
-        if (f == 0 || fabs(dx) <= 2 * DBL_EPSILON * fabs(r->vp + x)) {
-            *c = x;
-            *ch = chx;
+        if (!isfinite(x.f)) return 0;
+        if (x.f <= 0 && x.c > lo->c) *lo = x;
+        if (x.f >= 0 && x.c < hi->c) *hi = x;
+        const double dx = -x.f / d;
+        if (!(fabs(x.f) <= 0.5 * fprev) || !(d > 0) || !isfinite(dx)) return 0;
+        if (x.f == 0 || fabs(dx) <= 2 * DBL_EPSILON * fabs(r->vp + x.c)) {
+            *out = x;
             return 1;
         }
-        if (!(x + dx > *lo && x + dx < *hi)) return 0;
-        fprev = fabs(f);
-        x += dx;
-        f = row_res(r, x, &chx, &d);
+        if (!(x.c + dx > lo->c && x.c + dx < hi->c)) return 0;
+        fprev = fabs(x.f);
+        x.c += dx;
+        x.f = row_res(r, x.c, &x.ch, &d);
     }
     return 0;
 }
 
-/* The row's root by bracketing: from c0 (residual f0, chihat ch0) steps
- * downhill, doubling, until the residual changes sign, unless [lo, hi]
- * brackets it already; a bracket many sliding layers wide is cut at the
- * layer; then bisection with Illinois secant steps to full precision.
- * Returns 1 with the root in *c and its chihat_j in *ch, 0 when no bracket
- * was found (the Newton value stays). */
-static int row_bracket(const row *r, double c0, double f0, double ch0, double lo, double flo,
-                       double chlo, double hi, double fhi, double chhi, double *c, double *ch)
+/* The row's root by bracketing: from x0 steps downhill, doubling, until the
+ * residual changes sign, unless [lo, hi] brackets it already; a bracket many
+ * sliding layers wide is cut at the layer; then bisection with Illinois
+ * secant steps to full precision. Returns 1 with the root in *out, 0 when no
+ * bracket was found (the Newton value stays). */
+static int row_bracket(const row *r, rpt x0, rpt lo, rpt hi, rpt *out)
 {
-    if (!(isfinite(lo) && isfinite(hi) && lo < hi)) {
-        lo = hi = c0;
-        flo = fhi = f0;
-        chlo = chhi = ch0;
+    if (!(isfinite(lo.c) && isfinite(hi.c) && lo.c < hi.c)) {
+        lo = hi = x0;
         /* Bracket: step away from c0 in the downhill direction, doubling. */
-        double step = fmax(1e-8 * fmax(fabs(r->vp + c0), 1.0), fabs(f0) / (1.0 + r->gamma * 1e3));
+        double step =
+            fmax(1e-8 * fmax(fabs(r->vp + x0.c), 1.0), fabs(x0.f) / (1.0 + r->gamma * 1e3));
         int ok = 0;
         for (int it = 0; it < 200; it++) {
-            if (flo > 0) {
+            if (lo.f > 0) {
                 hi = lo;
-                fhi = flo;
-                chhi = chlo;
-                lo = hi - step;
-                flo = row_res(r, lo, &chlo, NULL);
+                lo = row_at(r, hi.c - step);
             } else {
                 lo = hi;
-                flo = fhi;
-                chlo = chhi;
-                hi = lo + step;
-                fhi = row_res(r, hi, &chhi, NULL);
+                hi = row_at(r, lo.c + step);
             }
-            if (!isfinite(flo) || !isfinite(fhi)) break;
-            if ((flo <= 0 && fhi >= 0)) {
+            if (!isfinite(lo.f) || !isfinite(hi.f)) break;
+            if ((lo.f <= 0 && hi.f >= 0)) {
                 ok = 1;
                 break;
             }
@@ -355,60 +349,50 @@ static int row_bracket(const row *r, double c0, double f0, double ch0, double lo
      * (up to 39 steps a row were seen); on either side of the cuts
      * it is smooth. */
     double vk, dvk;
-    if (cl_row_layer(r->m, r->j, r->gamma, r->ach, r->chp, r->vp + lo, r->vp + hi, &vk, &dvk) &&
-        hi - lo > 8 * dvk) {
+    if (cl_row_layer(r->m, r->j, r->gamma, r->ach, r->chp, r->vp + lo.c, r->vp + hi.c, &vk, &dvk) &&
+        hi.c - lo.c > 8 * dvk) {
         const double cut[3] = {vk - r->vp, vk - r->vp - dvk, vk - r->vp + dvk};
         for (int q = 0; q < 3; q++) {
-            if (!(cut[q] > lo && cut[q] < hi)) continue;
-            double chc, fc = row_res(r, cut[q], &chc, NULL);
-            if (fc <= 0) {
-                lo = cut[q];
-                flo = fc;
-                chlo = chc;
-            } else {
-                hi = cut[q];
-                fhi = fc;
-                chhi = chc;
-            }
+            if (!(cut[q] > lo.c && cut[q] < hi.c)) continue;
+            const rpt x = row_at(r, cut[q]);
+            if (x.f <= 0)
+                lo = x;
+            else
+                hi = x;
         }
     }
     /* Bisection with an Illinois secant step, to full precision: the
      * row's residual, not just v_j, must vanish, or the next linear solve
      * (with a Jacobian whose slope in this row is stale) spreads it over
      * the other components. glo and ghi are the residuals the secant
-     * uses: flo and fhi, the one of an end kept twice halved. The end
+     * uses: lo's and hi's, the one of an end kept twice halved. The end
      * kept is the one of smaller true residual, with the chihat_j its
      * evaluation gave. */
     int side = 0;
-    double glo = flo, ghi = fhi;
+    double glo = lo.f, ghi = hi.f;
     for (int it = 0;
-         it < 200 && hi - lo > 4e-16 * fmax(fabs(r->vp + lo), fabs(r->vp + hi)) + 1e-300; it++) {
-        double x = (lo * ghi - hi * glo) / (ghi - glo), chx;
-        if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
-        double fx = row_res(r, x, &chx, NULL);
-        if (fx == 0) {
+         it < 200 && hi.c - lo.c > 4e-16 * fmax(fabs(r->vp + lo.c), fabs(r->vp + hi.c)) + 1e-300;
+         it++) {
+        double c = (lo.c * ghi - hi.c * glo) / (ghi - glo);
+        if (!(c > lo.c && c < hi.c)) c = 0.5 * (lo.c + hi.c);
+        const rpt x = row_at(r, c);
+        if (x.f == 0) {
             lo = hi = x;
-            flo = fhi = 0;
-            chlo = chhi = chx;
             break;
         }
-        if (fx < 0) {
+        if (x.f < 0) {
             lo = x;
-            glo = flo = fx;
-            chlo = chx;
+            glo = x.f;
             if (side == -1) ghi *= 0.5;
             side = -1;
         } else {
             hi = x;
-            ghi = fhi = fx;
-            chhi = chx;
+            ghi = x.f;
             if (side == 1) glo *= 0.5;
             side = 1;
         }
     }
-    const int at_lo = fabs(flo) < fabs(fhi);
-    *c = at_lo ? lo : hi;
-    *ch = at_lo ? chlo : chhi;
+    *out = fabs(lo.f) < fabs(hi.f) ? lo : hi;
     return 1;
 }
 
@@ -434,16 +418,16 @@ static int project(pn *p, N_Vector ycor, void *cvode)
         const size_t iv = cl_v_index(m, j), ich = cl_chihat_index(m, j);
         const row r = {m, j, rl1 * z1[iv], gamma, yp[iv], rl1 * z1[ich], yp[ich]};
         const double c0 = yc[iv];
-        double ch0, d0, f0 = row_res(&r, c0, &ch0, &d0);
-        if (f0 == 0) continue;
-        double lo = -INFINITY, hi = INFINITY, flo = 0, fhi = 0, chlo = 0, chhi = 0, c, ch = ch0;
-        if (!row_newton(&r, c0, f0, d0, &c, &ch, &lo, &flo, &chlo, &hi, &fhi, &chhi) &&
-            !row_bracket(&r, c0, f0, ch0, lo, flo, chlo, hi, fhi, chhi, &c, &ch))
+        double d0;
+        rpt x0 = {c0, 0, 0}, lo = {-INFINITY, 0, 0}, hi = {INFINITY, 0, 0}, x;
+        x0.f = row_res(&r, c0, &x0.ch, &d0);
+        if (x0.f == 0) continue;
+        if (!row_newton(&r, x0, d0, &x, &lo, &hi) && !row_bracket(&r, x0, lo, hi, &x))
             continue; /* leave the Newton value */
-        dl[iv] += c - c0;
-        yc[iv] = c;
+        dl[iv] += x.c - c0;
+        yc[iv] = x.c;
         /* chihat_j from its own row at the new v_j. */
-        const double cch = ch - r.chp;
+        const double cch = x.ch - r.chp;
         dl[ich] += cch - yc[ich];
         yc[ich] = cch;
         p->u->projections++;
