@@ -13,8 +13,8 @@
  *     loop can couple the last channels of all subsystems through the
  *     input-inertia matrix M between them (ctl_rhs runs them with M = I);
  *   and, for the integrator's actuator-row solves, v' of (5) along v with the
- *   rest held (ctl_vrate_row) and where the bounding law (39) has its
- *   sliding layer along v (ctl_row_layer).
+ *   rest held and its slope in v (ctl_vrate_row), and where the bounding law
+ *   (39) has its sliding layer along v (ctl_row_layer).
  */
 #include "cfii/controller.h"
 
@@ -126,13 +126,14 @@ void ctl_initial(const ctl_sub *s, const ctl_in *in, const double *thhat0, const
         y[L->etahf + k] = etahf0 ? etahf0[k] : 0;
 }
 
-/* chihat' = a + b chihat from z = z_{n+1} and wbar: (39), or X' of the
- * Nussbaum law (section 4). */
+/* The gain of wbar z in chihat': psi in (39), gamma_N in the Nussbaum law. */
 static double chihat_gain(const ctl_sub *s)
 {
     return s->last_step == CTL_NUSSBAUM ? s->gamma_N : s->psi;
 }
 
+/* chihat' = a + b chihat from z = z_{n+1} and wbar: (39), or X' of the
+ * Nussbaum law (section 4). */
 static void chihat_rate(const ctl_sub *s, double z, double wbar, double *a, double *b)
 {
     *a = chihat_gain(s) * wbar * z;
