@@ -22,7 +22,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from cfiimetrics import run_cfii, write_doc  # noqa: E402
+from cfiimetrics import TIGHT, e_deviation, run_cfii, write_doc  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CFII = os.path.join(ROOT, "build", "cfii")
@@ -37,12 +37,11 @@ CASES = [
 def spread_runs(path, x0, variants, d):
     """The tight run of path with the settings x0, then one run per variant (a
     list of more settings): [(its summary, its largest abs(e_j - e_j tight))]."""
-    _, tight = run_cfii(CFII, path, x0 + ["solver.rtol=1e-11", "solver.atol=1e-13"], d, "tight")
-    cols = [c for c in tight[0] if c.endswith(".e")]
+    _, tight = run_cfii(CFII, path, x0 + TIGHT, d, "tight")
     out = []
     for v in variants:
         data, r = run_cfii(CFII, path, x0 + v, d, "r")
-        out.append((data, max(abs(a[c] - b[c]) for a, b in zip(r, tight) for c in cols)))
+        out.append((data, e_deviation(r, tight)[0]))
     return out
 
 
@@ -54,9 +53,7 @@ def main():
     with tempfile.TemporaryDirectory() as d:
         for label, scn, extra in CASES:
             path = os.path.join(ROOT, "scenarios", scn)
-            _, tight = run_cfii(CFII, path, extra + ["solver.rtol=1e-11", "solver.atol=1e-13",
-                                                     "solver.max_steps=10000000"], d, "tight")
-            cols = [c for c in tight[0] if c.endswith(".e")]
+            _, tight = run_cfii(CFII, path, extra + TIGHT, d, "tight")
             for rtol, coef, vs in [(r, c, v) for r in ["1e-6", "1e-7"]
                                    for c, v in [("0.1", "limit"), ("1e-3", "limit"),
                                                 ("0.1", "state")]] + [(None, "0.1", "limit")]:
@@ -67,8 +64,7 @@ def main():
                     data, r = run_cfii(CFII, path, extra + [f"solver.rtol={rtol}",
                                                             f"solver.nonlin_conv_coef={coef}",
                                                             f"solver.v_scale={vs}"], d, "r")
-                dev, t, c = max((abs(a[c] - b[c]), a["t"], c) for a, b in zip(r, tight)
-                                for c in cols)
+                dev, t, c = e_deviation(r, tight)
                 s = data["solver"]
                 rows.append(f"| {label} | {rtol} | {coef} | {vs} | {data['status']} | {s['steps']} | "
                             f"{s['nonlin_iters']} | {data['wall_time_s']:.3f} | {dev:.1e} | "

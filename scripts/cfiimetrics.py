@@ -13,6 +13,20 @@ def lowpass(t, x, tau):
     return y
 
 
+# The settings of the tight reference run the studies compare against.
+TIGHT = ["solver.rtol=1e-11", "solver.atol=1e-13", "solver.max_steps=10000000"]
+
+
+def e_deviation(rows, tight, cols=None):
+    """The largest abs(e - e_tight) over the output samples both runs have and
+    the columns cols (default: every tracking error, *.e), with where it is:
+    (deviation, t, column); (nan, nan, None) without a sample."""
+    if cols is None:
+        cols = [c for c in tight[0] if c.endswith(".e")] if tight else []
+    return max(((abs(a[c] - b[c]), a["t"], c) for a, b in zip(rows, tight) for c in cols),
+               default=(float("nan"), float("nan"), None))
+
+
 def run_cfii(cfii, scenario, sets, workdir, name):
     """Runs `cfii run SCENARIO --set ...` into WORKDIR/NAME.csv and .json.
     Returns (summary dict or None, rows as dicts of floats); the rows are those

@@ -13,7 +13,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from cfiimetrics import run_cfii, write_doc  # noqa: E402
+from cfiimetrics import TIGHT, e_deviation, run_cfii, write_doc  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CFII = os.path.join(ROOT, "build", "cfii")
@@ -27,7 +27,7 @@ def run(d, name, sets):
 def main():
     out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "docs", "solver-study.md")
     with tempfile.TemporaryDirectory() as d:
-        _, tight = run(d, "tight", ["solver.rtol=1e-11", "solver.atol=1e-13"])
+        _, tight = run(d, "tight", TIGHT)
         rows = ["| Newton solver | Jacobian | coef | rtol | status | t reached | steps | wall time (s) | max abs(e - e_tight) |",
                 "|---|---|---|---|---|---|---|---|---|"]
         for newton in ["stock", "projected"]:
@@ -37,8 +37,7 @@ def main():
                         sets = [f"solver.newton={newton}", f"solver.jacobian={jac}",
                                 f"solver.nonlin_conv_coef={coef}", f"solver.rtol={rtol}"]
                         data, r = run(d, "r", sets)
-                        dev = max((abs(float(a[c]) - float(b[c])) for a, b in zip(r, tight)
-                                   for c in ("s1.e", "s2.e")), default=float("nan"))
+                        dev = e_deviation(r, tight, ("s1.e", "s2.e"))[0]
                         ok = data["status"] == "ok"
                         rows.append(f"| {newton} | {jac} | {coef} | {rtol} | {data['status']} | "
                                     f"{data['t_reached']:.4g} | {data['solver']['steps']} | "

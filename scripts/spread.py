@@ -19,11 +19,10 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from cfiimetrics import run_cfii  # noqa: E402
+from cfiimetrics import TIGHT, e_deviation, run_cfii  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENARIO = os.path.join(ROOT, "scenarios", "example1.yaml")
-TIGHT = ["solver.rtol=1e-11", "solver.atol=1e-13", "solver.max_steps=10000000"]
 
 
 def one(cfii, sets, x):
@@ -35,9 +34,7 @@ def one(cfii, sets, x):
         if data is None or data["status"] not in ("ok", "bound failed") or not tight:
             sys.exit(f"cfii: spread.py: the run at x11(0) = {x:.3f} failed: "
                      f"{data['message'] if data else 'no summary'}")
-        cols = [c for c in tight[0] if c.endswith(".e")]
-        dev = max(abs(a[c] - b[c]) for a, b in zip(rows, tight) for c in cols)
-        return x, data["solver"]["steps"], dev
+        return x, data["solver"]["steps"], e_deviation(rows, tight)[0]
 
 
 def main():

@@ -132,12 +132,18 @@ static double chihat_gain(const ctl_sub *s)
     return s->last_step == CTL_NUSSBAUM ? s->gamma_N : s->psi;
 }
 
+/* The coefficient of chihat in chihat': -psi Psi in (39), 0 in the Nussbaum law. */
+static double chihat_decay(const ctl_sub *s)
+{
+    return s->last_step == CTL_NUSSBAUM ? 0 : -(s->psi * s->Psi);
+}
+
 /* chihat' = a + b chihat from z = z_{n+1} and wbar: (39), or X' of the
  * Nussbaum law (section 4). */
 static void chihat_rate(const ctl_sub *s, double z, double wbar, double *a, double *b)
 {
     *a = chihat_gain(s) * wbar * z;
-    *b = s->last_step == CTL_NUSSBAUM ? 0 : -(s->psi * s->Psi);
+    *b = chihat_decay(s);
 }
 
 /* wbar of the last step from z = z_{n+1}, chi = g'(v) and v, with the part
@@ -339,11 +345,11 @@ double ctl_vrate_row(const ctl_sub *s, const ctl_work *w, double v, double gamma
         /* Along v: z' = chi = g'(v); chi' = -2 tanh(v/uM) chi / uM, with
          * tanh(v/uM) = (z - z_rest) / uM; wbar' from last_wbar; and chihat'
          * from its row, in which chihat' = (psi or gamma_N) wbar z + b chihat. */
-        double a, b, wz, wwb, wch;
+        double wz, wwb, wch;
         const double dchi = -2 * (z - w->z_rest) * chi / (s->uM * s->uM);
         const double dwbar = s->k_last * chi - s->h * (chi + v * dchi);
-        chihat_rate(s, z, wbar, &a, &b);
-        const double dch = gamma * chihat_gain(s) * (dwbar * z + wbar * chi) / (1 - gamma * b);
+        const double dch =
+            gamma * chihat_gain(s) * (dwbar * z + wbar * chi) / (1 - gamma * chihat_decay(s));
         dw_at(s, z, wbar, *chihat, &wz, &wwb, &wch);
         *slope = -s->h + wz * chi + wwb * dwbar + wch * dch;
     }
