@@ -76,8 +76,9 @@ struct cl_model {
     double *scratch; /* ny: derivative buffer for cl_signals */
     /* per subsystem, at the Jacobian's base point: z_{n+1}, wbar and the partials of w */
     double *jz, *jwb, *jdz, *jdwb, *jdch;
-    sp_pattern *pat; /* structural pattern of the Jacobian and its column groups */
-    size_t *jvsub;   /* per pattern entry: 1 + subsystem of an actuator row, else 0 */
+    double *afd_saved; /* per subsystem: af_n' at the last cl_rows_save */
+    sp_pattern *pat;   /* structural pattern of the Jacobian and its column groups */
+    size_t *jvsub;     /* per pattern entry: 1 + subsystem of an actuator row, else 0 */
     int bad, bad_deriv;
     size_t bad_idx;
     double bad_t;
@@ -405,6 +406,28 @@ int cl_row_layer(const cl_model *m, size_t j, double gamma, double ach, double c
                  double vhi, double *v, double *dv)
 {
     return ctl_row_layer(&m->subs[j].ctl, &m->subs[j].work, gamma, ach, chp, vlo, vhi, v, dv);
+}
+
+void cl_rows_save(cl_model *m)
+{
+    for (size_t j = 0; j < m->s->nsub; j++)
+        m->afd_saved[j] = m->subs[j].work.afd[m->subs[j].ctl.n - 1];
+}
+
+size_t cl_afn_index(const cl_model *m, size_t j)
+{
+    const cl_subsys *b = &m->subs[j];
+    return b->off + (size_t)(b->ctl.L.af + b->ctl.n - 1);
+}
+
+int cl_rows_linear(cl_model *m, double t, const double *y, const double *dafd)
+{
+    if (check_finite(m, t, y, 0)) return 1;
+    for (size_t j = 0; j < m->s->nsub; j++) {
+        cl_subsys *b = &m->subs[j];
+        ctl_rows_rest(&b->ctl, &b->work, y + b->off, m->afd_saved[j] + dafd[j]);
+    }
+    return 0;
 }
 
 size_t cl_chihat_index(const cl_model *m, size_t j)
@@ -1042,7 +1065,7 @@ cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg)
     m->dists = calloc(s->ndist + 1, sizeof *m->dists);
     m->subs = calloc(s->nsub, sizeof *m->subs);
     m->input_sub = calloc(s->ninput + 1, sizeof *m->input_sub);
-    m->jz = calloc(5 * s->nsub, sizeof *m->jz);
+    m->jz = calloc(6 * s->nsub, sizeof *m->jz);
     m->cp = calloc(6 * s->nsub, sizeof *m->cp);
     m->sv = calloc(s->nsignal + 1, sizeof *m->sv);
     m->sig_order = calloc(s->nsignal + 1, sizeof *m->sig_order);
@@ -1054,6 +1077,7 @@ cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg)
     m->jdz = m->jwb + s->nsub;
     m->jdwb = m->jdz + s->nsub;
     m->jdch = m->jdwb + s->nsub;
+    m->afd_saved = m->jdch + s->nsub;
     if ((rc = expr_symtab_new(&m->st))) goto out;
 
     /* Names. */

@@ -161,6 +161,24 @@ static double last_w(const ctl_sub *s, double z, double wbar, double chihat)
     return -a * az / sqrt(az * az + s->vartheta * s->vartheta);
 }
 
+/* The part of z_{n+1} that does not depend on v (7). */
+static double z_rest_at(const ctl_sub *s, const double *y)
+{
+    return -y[s->L.af + s->n - 1] - y[s->L.xi + s->n];
+}
+
+/* The part of wbar that does not depend on v (39), from af_n' = afd_n. */
+static double wbar_rest_at(const ctl_sub *s, const double *y, double afd_n)
+{
+    return -afd_n + s->epsp[s->n + 1] * s->c[s->n] * y[s->L.xi];
+}
+
+void ctl_rows_rest(const ctl_sub *s, ctl_work *w, const double *y, double afd_n)
+{
+    w->z_rest = z_rest_at(s, y);
+    w->wbar_rest = wbar_rest_at(s, y, afd_n);
+}
+
 void ctl_rhs_errors(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double *y)
 {
     const ctl_layout *L = &s->L;
@@ -171,7 +189,7 @@ void ctl_rhs_errors(const ctl_sub *s, ctl_work *w, const ctl_in *in, const doubl
     w->z[0] = in->x[0] - in->yr - xi[0];
     for (int i = 1; i < n; i++)
         w->z[i] = in->x[i] - af[i - 1] - xi[i];
-    w->z_rest = -af[n - 1] - xi[n];
+    w->z_rest = z_rest_at(s, y);
     w->z[n] = w->g + w->z_rest;
     /* 3. command filters (6). */
     for (int i = 0; i <= n; i++)
@@ -266,7 +284,7 @@ void ctl_rhs_last(const ctl_sub *s, ctl_work *w, const ctl_in *in, const double 
 
     /* 6. last step (39) or Nussbaum, and the actuator filter (5). */
     const double z = w->z[n];
-    w->wbar_rest = -w->afd[n - 1] + s->epsp[n + 1] * s->c[n] * xi[0];
+    w->wbar_rest = wbar_rest_at(s, y, w->afd[n - 1]);
     w->wbar = last_wbar(s, w, z, w->chi, v);
     w->w = last_w(s, z, w->wbar, chihat);
     double ca, cb;

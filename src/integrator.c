@@ -66,7 +66,13 @@ typedef struct ud {
     int sparse;    /* CVODE's matrix is compressed-column (KLU) */
     size_t nnz, ngroups;
     const size_t *colptr, *rowind;
-    size_t *vidx; /* per subsystem: index of v_j, and its saturation limit */
+    /* per subsystem j, the entries afe[afp[j]..afp[j+1]) of the Jacobian's
+     * row of af_n' (in jvals) and their columns afc; dafd: their product
+     * with a Newton step */
+    size_t *afp, *afe, *afc;
+    double *dafd;
+    int rows_linear; /* the row solves from cl_rows_linear (jvals is the Jacobian) */
+    size_t *vidx;    /* per subsystem: index of v_j, and its saturation limit */
     double *uM;
     const double *rtol, *atol; /* per component, for the weights (ewt_fn) */
     int v_limit;               /* solver.v_scale: limit */
@@ -128,7 +134,9 @@ static int jac_fn(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void *dat
         cp[k] = (sunindextype)u->colptr[k];
     for (size_t e = 0; e < u->nnz; e++)
         ri[e] = (sunindextype)u->rowind[e];
-    return jac_values(u, t, y, fy, SUNSparseMatrix_Data(J));
+    int rc = jac_values(u, t, y, fy, SUNSparseMatrix_Data(J));
+    if (!rc) memcpy(u->jvals, SUNSparseMatrix_Data(J), u->nnz * sizeof *u->jvals);
+    return rc;
 }
 #endif
 
@@ -411,9 +419,22 @@ static int project(pn *p, N_Vector ycor, void *cvode)
     size_t ny = cl_size(m);
     for (size_t i = 0; i < ny; i++)
         y[i] = yp[i] + yc[i];
-    /* Only the controllers' values: fn is CVODE's scratch here too, rewritten
-     * by its next residual before any use. */
-    if (cl_prepare_rows(m, tcur, y, N_VGetArrayPointer(fn)) != 0) return 1;
+    if (p->u->rows_linear) {
+        /* af_n' to first order from the residual's evaluation, which
+         * cl_rows_save kept: the Newton step delta times the Jacobian's row. */
+        const ud *u = p->u;
+        for (size_t j = 0; j < cl_nsub(m); j++) {
+            double acc = 0;
+            for (size_t e = u->afp[j]; e < u->afp[j + 1]; e++)
+                acc += u->jvals[u->afe[e]] * dl[u->afc[e]];
+            u->dafd[j] = acc;
+        }
+        if (cl_rows_linear(m, tcur, y, u->dafd) != 0) return 1;
+    } else if (cl_prepare_rows(m, tcur, y, N_VGetArrayPointer(fn)) != 0) {
+        /* Only the controllers' values: fn is CVODE's scratch here too,
+         * rewritten by its next residual before any use. */
+        return 1;
+    }
     for (size_t j = 0; j < cl_nsub(m); j++) {
         const size_t iv = cl_v_index(m, j), ich = cl_chihat_index(m, j);
         const row r = {m, j, rl1 * z1[iv], gamma, yp[iv], rl1 * z1[ich], yp[ich]};
@@ -447,6 +468,7 @@ static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector
     for (;;) {
         rv = p->sys(ycor, p->delta, mem);
         if (rv != SUN_NLS_SUCCESS) break;
+        if (p->u->rows_linear) cl_rows_save(p->u->m);
         if (call_lsetup) {
             /* The setup's own time is the Newton matrix and its factors;
              * the Jacobian inside it is clocked on its own. */
@@ -483,6 +505,7 @@ static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector
             }
             rv = p->sys(ycor, p->delta, mem);
             if (rv != SUN_NLS_SUCCESS) break;
+            if (p->u->rows_linear) cl_rows_save(p->u->m);
         }
         if (rv > 0 && !p->jcur && p->lsetup) {
             p->nconvfails++;
@@ -864,7 +887,7 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     stats->jac_groups = (long)u.ngroups;
     u.sparse = lsk == SCN_LS_KLU;
     if (!(u.jtmp = malloc(3 * ny * sizeof *u.jtmp))) goto out;
-    if (!u.sparse && !(u.jvals = malloc((u.nnz + 1) * sizeof *u.jvals))) goto out;
+    if (!(u.jvals = malloc((u.nnz + 1) * sizeof *u.jvals))) goto out;
     if ((rc = cl_initial(m, N_VGetArrayPointer(y), msg))) goto out;
     rc = CFII_ESOLVER;
     N_VConst(o->atol, atol);
@@ -896,6 +919,31 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
         cl_subsystem(m, j, &info);
         u.vidx[j] = cl_v_index(m, j);
         u.uM[j] = info.uM;
+    }
+    if (o->jacobian == SCN_JAC_HYBRID) {
+        /* The rows of af_n' in the pattern, for the row solves. */
+        if (!(u.afp = calloc(ns + 1, sizeof *u.afp)) || !(u.dafd = calloc(ns + 1, sizeof *u.dafd)))
+            goto out;
+        for (int pass = 0; pass < 2; pass++) {
+            size_t k = 0;
+            for (size_t j = 0; j < ns; j++) {
+                const size_t r = cl_afn_index(m, j);
+                if (!pass) u.afp[j] = k;
+                for (size_t c = 0; c < ny; c++)
+                    for (size_t e = u.colptr[c]; e < u.colptr[c + 1]; e++)
+                        if (u.rowind[e] == r) {
+                            if (pass) u.afe[k] = e, u.afc[k] = c;
+                            k++;
+                        }
+            }
+            if (!pass) {
+                u.afp[ns] = k;
+                if (!(u.afe = malloc((k + 1) * sizeof *u.afe)) ||
+                    !(u.afc = malloc((k + 1) * sizeof *u.afc)))
+                    goto out;
+            }
+        }
+        u.rows_linear = 1;
     }
     rc = CFII_ESOLVER;
     u.rtol = N_VGetArrayPointer(rtol);
@@ -1016,6 +1064,10 @@ out:
     if (y) N_VDestroy(y);
     free(u.jtmp);
     free(u.jvals);
+    free(u.afp);
+    free(u.afe);
+    free(u.afc);
+    free(u.dafd);
     free(u.vidx);
     free(u.uM);
     if (ctx) SUNContext_Free(&ctx);

@@ -1,6 +1,7 @@
 /* check_closedloop.c: the assembled closed loop (closedloop.c): the command
  * filter against its exact solution, the initial state of controller.md
- * section 5, the Jacobian against plain difference quotients, any m and n_j,
+ * section 5, the Jacobian against plain difference quotients, the row
+ * solves' first-order values against evaluated ones, any m and n_j,
  * and a non-finite right-hand side reported with its signal and time. */
 #include <check.h>
 #include <math.h>
@@ -321,6 +322,100 @@ START_TEST(jacobian_matches_difference_quotients)
 }
 END_TEST
 
+/* The row solves' values from cl_rows_linear against a controller
+ * evaluation at the same state (cl_prepare_rows), at random states: at the
+ * point of cl_rows_save they are the same, and a step delta away, af_n'
+ * corrected by the Jacobian's row times delta, v_j's rate along its row is
+ * off by O(|delta|^2), far less than without the correction (O(|delta|)). */
+static void rows_linear_at(const char *path, char *const *sets, size_t nsets, unsigned seed)
+{
+    scn_scenario *s;
+    cl_model *m = build_model(path, sets, nsets, &s);
+    cfii_msg msg;
+    const size_t n = cl_size(m), ns = cl_nsub(m);
+    size_t nnz, ng;
+    const size_t *cp, *ri;
+    cl_jac_pattern(m, &nnz, &cp, &ri, &ng);
+    double *y = calloc(n, sizeof *y), *y0 = calloc(n, sizeof *y0), *y1 = calloc(n, sizeof *y1);
+    double *f = calloc(n, sizeof *f), *ewt = calloc(n, sizeof *ewt),
+           *tmp = calloc(3 * n, sizeof *tmp);
+    double *vals = calloc(nnz, sizeof *vals), *dafd = calloc(ns, sizeof *dafd);
+    double *zero = calloc(ns, sizeof *zero);
+    ck_assert_int_eq(cl_initial(m, y, &msg), CFII_OK);
+    srand(seed);
+    double worst = 0;
+    for (int trial = 0; trial < 5; trial++) {
+        random_state_near(y, y0, n);
+        const double t = 0.4 * trial, gamma = 2e-3;
+        for (size_t i = 0; i < n; i++)
+            ewt[i] = 1 / (1e-7 * fabs(y0[i]) + 1e-8);
+        ck_assert_int_eq(cl_rhs(m, t, y0, f), 0);
+        ck_assert_int_eq(cl_jac(m, t, y0, f, ewt, 1e-3, vals, tmp), 0);
+        ck_assert_int_eq(cl_rhs(m, t, y0, f), 0);
+        cl_rows_save(m);
+        /* v_j' along row j at v (chihat from its row) for the values set last. */
+        double ex[8], lin[8], stale[8], ch;
+        ck_assert_uint_le(ns, 8);
+        ck_assert_int_eq(cl_rows_linear(m, t, y0, zero), 0);
+        for (size_t j = 0; j < ns; j++) {
+            const size_t iv = cl_v_index(m, j), ich = cl_chihat_index(m, j);
+            lin[j] = cl_vrate_row(m, j, y0[iv], gamma, 0, y0[ich], &ch, NULL);
+        }
+        ck_assert_int_eq(cl_prepare_rows(m, t, y0, f), 0);
+        for (size_t j = 0; j < ns; j++) {
+            const size_t iv = cl_v_index(m, j), ich = cl_chihat_index(m, j);
+            ck_assert_double_eq(lin[j], cl_vrate_row(m, j, y0[iv], gamma, 0, y0[ich], &ch, NULL));
+        }
+        /* A step of 1e-5 relative in every component (1e-4 leaves up to 2 %
+         * with the Nussbaum law, whose rows are the most curved). */
+        for (size_t i = 0; i < n; i++)
+            y1[i] = y0[i] + 1e-5 * (fabs(y0[i]) + 1e-2) * (rand() / (double)RAND_MAX - 0.5);
+        for (size_t j = 0; j < ns; j++) {
+            dafd[j] = 0;
+            for (size_t k = 0; k < n; k++)
+                for (size_t e = cp[k]; e < cp[k + 1]; e++)
+                    if (ri[e] == cl_afn_index(m, j)) dafd[j] += vals[e] * (y1[k] - y0[k]);
+        }
+        ck_assert_int_eq(cl_rhs(m, t, y0, f), 0);
+        cl_rows_save(m);
+        double *res[2] = {lin, stale};
+        const double *d[2] = {dafd, zero};
+        for (int c = 0; c < 2; c++) {
+            ck_assert_int_eq(cl_rows_linear(m, t, y1, d[c]), 0);
+            for (size_t j = 0; j < ns; j++) {
+                const size_t iv = cl_v_index(m, j), ich = cl_chihat_index(m, j);
+                res[c][j] = cl_vrate_row(m, j, y1[iv], gamma, 0, y1[ich], &ch, NULL);
+            }
+        }
+        ck_assert_int_eq(cl_prepare_rows(m, t, y1, f), 0);
+        for (size_t j = 0; j < ns; j++) {
+            const size_t iv = cl_v_index(m, j), ich = cl_chihat_index(m, j);
+            ex[j] = cl_vrate_row(m, j, y1[iv], gamma, 0, y1[ich], &ch, NULL);
+            const double el = fabs(lin[j] - ex[j]), es = fabs(stale[j] - ex[j]);
+            ck_assert_msg(el <= 1e-2 * es + 1e-13 * (1 + fabs(ex[j])),
+                          "%s trial %d subsystem %zu: v' %.17g exact, %.17g with af_n' to first "
+                          "order, %.17g without",
+                          path, trial, j, ex[j], lin[j], stale[j]);
+            if (es > 0 && el / es > worst) worst = el / es;
+        }
+    }
+    printf("rows %s: first-order af_n' leaves at most %.2g of the uncorrected error\n", path,
+           worst);
+    free(y), free(y0), free(y1), free(f), free(ewt), free(tmp), free(vals), free(dafd), free(zero);
+    cl_free(m);
+    scn_free(s);
+}
+
+START_TEST(rows_linear_match_evaluated_rows)
+{
+    char *nuss[] = {"controller.last_step=nussbaum", "controller.adaptation=lyapunov"};
+    rows_linear_at(src_path("scenarios/example1.yaml"), NULL, 0, 31);
+    rows_linear_at(src_path("scenarios/example1.yaml"), nuss, 2, 32);
+    rows_linear_at(src_path("scenarios/example2_usv.yaml"), NULL, 0, 33);
+    rows_linear_at(src_path("tests/data/mimo3.yaml"), NULL, 0, 34);
+}
+END_TEST
+
 START_TEST(any_orders_and_sizes)
 {
     run_result r;
@@ -365,6 +460,7 @@ int main(void)
                                   grouped_jacobian_equals_column_by_column,
                                   output_only_signals_are_evaluated_for_the_rows,
                                   plant_rows_equal_full_rows,
+                                  rows_linear_match_evaluated_rows,
                                   any_orders_and_sizes,
                                   non_finite_rate_is_reported,
                                   NULL};

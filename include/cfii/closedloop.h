@@ -74,6 +74,16 @@ int cl_row_layer(const cl_model *m, size_t j, double gamma, double ach, double c
                  double vhi, double *v, double *dv);
 size_t cl_chihat_index(const cl_model *m, size_t j);
 
+/* The row solves without a controller evaluation at each Newton iterate:
+ * cl_rows_save keeps every subsystem's af_n' of the last cl_rhs (its
+ * slot cl_afn_index of ydot); cl_rows_linear then sets the values the row
+ * solves read at y, with af_n' = the saved value + dafd[j], its change
+ * from the saved point to y to first order (J times the step). Returns 1
+ * when y is not finite. */
+void cl_rows_save(cl_model *m);
+size_t cl_afn_index(const cl_model *m, size_t j);
+int cl_rows_linear(cl_model *m, double t, const double *y, const double *dafd);
+
 /* Signals, in CSV order: t, plant states, disturbances, then per subsystem
  * S.yr, S.y, S.e, S.v, S.u, S.w, S.chihat (S.nussbaum_X), S.est<i>_<k>, S.dhat<i>. */
 size_t cl_ncolumns(const cl_model *m);

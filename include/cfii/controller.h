@@ -122,6 +122,11 @@ double ctl_vrate_row(const ctl_sub *s, const ctl_work *w, double v, double gamma
 int ctl_row_layer(const ctl_sub *s, const ctl_work *w, double gamma, double ach, double chp,
                   double vlo, double vhi, double *v, double *dv);
 
+/* Sets the parts of z_{n+1} and wbar that do not depend on v (w->z_rest,
+ * w->wbar_rest) from the slice y and af_n' = afd_n, the rest of w kept: for
+ * the row solves at a point where only those two are known. */
+void ctl_rows_rest(const ctl_sub *s, ctl_work *w, const double *y, double afd_n);
+
 /* v' as a function of v and chihat, everything else held at the last evaluation. */
 double ctl_vrate(const ctl_sub *s, const ctl_work *w, double v, double chihat);
 
