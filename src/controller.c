@@ -13,8 +13,10 @@
  *     loop can couple the last channels of all subsystems through the
  *     input-inertia matrix M between them (ctl_rhs runs them with M = I);
  *   and, for the integrator's actuator-row solves, v' of (5) along v with the
- *   rest held and its slope in v (ctl_vrate_row), and where the bounding law
- *   (39) has its sliding layer along v (ctl_row_layer).
+ *   rest held and its slope in v (ctl_vrate_row), where the bounding law
+ *   (39) has its sliding layer along v (ctl_row_layer), and the parts of
+ *   z_{n+1} (7) and wbar (39) that do not depend on v from given values
+ *   (ctl_rows_rest).
  */
 #include "cfii/controller.h"
 

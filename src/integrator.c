@@ -17,7 +17,11 @@
  *    residual and its slope are cheap (cl_vrate_row): Newton on the row
  *    first, and where a step fails (across the layer) a bracket, cut at the
  *    sliding layer when it is many layers wide (cl_row_layer), then Illinois
- *    steps. The converged point is still the BDF solution; only the path of
+ *    steps. What the row holds of the rest, af_n' in wbar, is the residual's
+ *    evaluation at the previous iterate plus the Jacobian's row of af_n'
+ *    times the Newton step (cl_rows_save, cl_rows_linear): no controller
+ *    evaluation at each iterate, and exact where the step vanishes, at the
+ *    solution. The converged point is still the BDF solution; only the path of
  *    the iteration changes, and a Newton iterate can no longer overshoot
  *    across the thin sliding layer of (39).
  * `solver.newton: stock` gives CVODE's own Newton solver instead. Where an
