@@ -7,7 +7,9 @@
  * (or as not visible in this context) and returns a dummy so that parsing
  * can finish and the error can be reported with the name.
  *
- * Evaluation skips muparser where the answer is known: an expression without
+ * A name alone or a plain number is compiled without muparser (no instance
+ * is created for it); anything else, including every error, goes through
+ * muparser. Evaluation skips muparser where the answer is known: an expression without
  * names is its value; one that is a name alone reads it; one of at most
  * MEMO_VARS names keeps its last value with the bits of its names' values
  * then, and returns it while they are unchanged. About half of the
@@ -19,6 +21,7 @@
 #include "cfii/expr.h"
 
 #include <ctype.h>
+#include <math.h>
 #include <muParserDLL.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -243,6 +246,59 @@ static int is_name_alone(const char *src, const char *name)
     return 1;
 }
 
+/* An expression that is a visible name alone, or an unsigned decimal
+ * number alone (blanks around it at most), needs no muparser instance,
+ * whose creation registers all of muparser's built-ins (about 55000
+ * instructions, a quarter of a start-up). Returns 1 when e is such an
+ * expression and is now compiled, 0 when it is not (muparser compiles it,
+ * and words any error), -1 when out of memory. */
+static int compile_plain(expr *e, const char *src)
+{
+    while (isspace((unsigned char)*src))
+        src++;
+    const char *end = src;
+    if (isdigit((unsigned char)*src)) {
+        /* digits [. digits] [e [+-] digits]: what muparser reads as a number */
+        while (isdigit((unsigned char)*end))
+            end++;
+        if (*end == '.')
+            for (end++; isdigit((unsigned char)*end);)
+                end++;
+        if (*end == 'e' || *end == 'E') {
+            const char *x = end + 1 + (end[1] == '+' || end[1] == '-');
+            if (!isdigit((unsigned char)*x)) return 0;
+            for (end = x; isdigit((unsigned char)*end);)
+                end++;
+        }
+        const char *rest = end;
+        while (isspace((unsigned char)*rest))
+            rest++;
+        if (*rest) return 0;
+        const double v = strtod(src, NULL);
+        if (!isfinite(v)) return 0;
+        e->kind = EK_CONST;
+        e->value = v;
+        return 1;
+    }
+    if (!(isalpha((unsigned char)*src) || *src == '_')) return 0;
+    while (isalnum((unsigned char)*end) || *end == '_')
+        end++;
+    char name[128];
+    const size_t n = (size_t)(end - src);
+    if (n >= sizeof name) return 0;
+    memcpy(name, src, n);
+    name[n] = 0;
+    if (!is_name_alone(src, name)) return 0;
+    unsigned cls = 0;
+    double *ptr = expr_symtab_lookup(e->st, name, &cls);
+    if (!ptr || !(cls & e->allowed)) return 0;
+    if (!(e->vars = malloc(sizeof *e->vars)) || !(e->vars[0] = cfii_strdup(name))) return -1;
+    e->nvars = e->capvars = 1;
+    e->key[0] = ptr;
+    e->kind = EK_NAME;
+    return 1;
+}
+
 static int cmp_name(const void *a, const void *b)
 {
     return strcmp(*(char *const *)a, *(char *const *)b);
@@ -258,6 +314,9 @@ cfii_status expr_compile(const char *src, const expr_symtab *st, unsigned allowe
     e->allowed = allowed;
     e->src = cfii_strdup(src);
     if (!e->src) goto out;
+    const int plain = compile_plain(e, src);
+    if (plain < 0) goto out;
+    if (plain) goto done;
     e->h = mupCreate(muBASETYPE_FLOAT);
     if (!e->h) goto out;
     mupDefineConst(e->h, "pi", 3.14159265358979323846);
@@ -302,6 +361,7 @@ cfii_status expr_compile(const char *src, const expr_symtab *st, unsigned allowe
             e->key[i] = expr_symtab_lookup(st, e->vars[i], &cls);
         e->kind = e->nvars == 1 && is_name_alone(src, e->vars[0]) ? EK_NAME : EK_MEMO;
     }
+done:
     *out = e;
     e = NULL;
     rc = CFII_OK;

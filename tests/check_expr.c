@@ -154,6 +154,47 @@ START_TEST(evaluation_follows_every_change)
 }
 END_TEST
 
+/* Names alone and plain numbers (compiled without muparser) against what
+ * muparser gives for the same value written as an expression, and the
+ * near misses, which muparser compiles or refuses with its own message. */
+START_TEST(plain_names_and_numbers)
+{
+    const char *src[] = {"x", "  t ", "0", "2.5", "1.", "7e-3", "6.02E+23", "0.1"};
+    const char *same[] = {"x*1", "t*1", "0*1", "2.5*1", "1.*1", "7e-3*1", "6.02E+23*1", "0.1*1"};
+    cfii_msg m;
+    x = -3.25;
+    t = 0.125;
+    for (size_t i = 0; i < sizeof src / sizeof *src; i++) {
+        expr *a = NULL, *b = NULL;
+        ck_assert_int_eq(expr_compile(src[i], st, EXPR_ALL, &a, &m), CFII_OK);
+        ck_assert_int_eq(expr_compile(same[i], st, EXPR_ALL, &b, &m), CFII_OK);
+        ck_assert_msg(expr_eval(a) == expr_eval(b), "%s: %.17g, muparser %.17g", src[i],
+                      expr_eval(a), expr_eval(b));
+        ck_assert_int_eq(expr_nvars(a), expr_nvars(b));
+        if (expr_nvars(a)) ck_assert_str_eq(expr_var_name(a, 0), expr_var_name(b, 0));
+        expr_free(a);
+        expr_free(b);
+    }
+    x = 4;
+    expr *e = NULL;
+    ck_assert_int_eq(expr_compile("x", st, EXPR_ALL, &e, &m), CFII_OK);
+    ck_assert_double_eq(expr_eval(e), 4); /* bound, not copied */
+    expr_free(e);
+    /* Not plain: muparser's value or its message. */
+    ck_assert_int_eq(expr_compile("1e", st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
+    ck_assert_int_eq(expr_compile("2 x", st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
+    ck_assert_int_eq(expr_compile("velocity", st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
+    ck_assert_msg(strstr(m.text, "unknown name 'velocity'"), "%s", m.text);
+    ck_assert_int_eq(expr_compile(" y ", st, EXPR_STATE, &e, &m), CFII_ESCENARIO);
+    ck_assert_msg(strstr(m.text, "'y' is a true disturbance"), "%s", m.text);
+    ck_assert_int_eq(expr_compile("pi", st, EXPR_ALL, &e, &m), CFII_OK);
+    ck_assert_double_eq(expr_eval(e), 3.14159265358979323846);
+    expr_free(e);
+    /* Out of range: muparser refuses it, and so does cfii. */
+    ck_assert_int_eq(expr_compile("1e999", st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
+}
+END_TEST
+
 START_TEST(division_by_zero_is_not_finite)
 {
     expr *e = NULL;
@@ -175,6 +216,7 @@ int main(void)
                                   invisible_class_is_refused,
                                   names_are_checked,
                                   evaluation_follows_every_change,
+                                  plain_names_and_numbers,
                                   division_by_zero_is_not_finite,
                                   NULL};
     return run_tests("expr", "core", setup, teardown, 0, tests);
