@@ -45,6 +45,7 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_config.h>
+#include <sundials/sundials_dense.h>
 #include <sundials/sundials_nonlinearsolver.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
@@ -66,7 +67,9 @@ typedef struct ud {
     void *cvode;
     N_Vector ewt;
     double *jtmp;  /* 3*ny scratch for the Jacobian */
-    double *jvals; /* its values in the pattern's order (dense matrix only) */
+    double *jvals; /* its values in the pattern's order */
+    size_t *pos;   /* dense matrix: where each entry goes in the Newton matrix (split order) */
+    size_t *perm;  /* dense matrix: each state's row and column there */
     int sparse;    /* CVODE's matrix is compressed-column (KLU) */
     size_t nnz, ngroups;
     const size_t *colptr, *rowind;
@@ -166,11 +169,10 @@ static int linsys_fn(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix A, sunboo
     }
     double *D = SUNDenseMatrix_Data(A);
     memset(D, 0, ny * ny * sizeof *D);
-    for (size_t k = 0; k < ny; k++) {
-        for (size_t e = u->colptr[k]; e < u->colptr[k + 1]; e++)
-            D[k * ny + u->rowind[e]] = -gamma * u->jvals[e];
-        D[k * ny + k] += 1;
-    }
+    for (size_t e = 0; e < u->nnz; e++)
+        D[u->pos[e]] = -gamma * u->jvals[e];
+    for (size_t q = 0; q < ny; q++)
+        D[q * ny + q] += 1;
     return 0;
 }
 
@@ -709,6 +711,245 @@ static SUNLinearSolver lap_new(int n, SUNContext ctx)
     return ls;
 }
 
+/* ------------- dense LU in two blocks: the autonomous states split off */
+
+/* With the states ordered so that the autonomous ones (S, which depend on
+ * nothing else: the exosystems') come last, the Newton matrix I - gamma J
+ * is block upper triangular, [A_RR A_RS; 0 A_SS]: linsys_fn scatters it in
+ * that order, each diagonal block is factored in place by SUNDIALS' dense
+ * LU, and a solve is A_SS x_S = b_S, then A_RR x_R = b_R - A_RS x_S. */
+typedef struct splitls {
+    sunindextype n, nr;  /* all states, and those of R (S is the rest) */
+    const size_t *perm;  /* state -> its row and column in the matrix */
+    size_t *iperm;       /* and back */
+    double **cr, **cs;   /* column pointers of A_RR and A_SS into the matrix */
+    sunindextype *piv;   /* pivots: R's, then S's */
+    size_t ncoup, *coup; /* A_RS's entries: (row, column) in the matrix */
+    double *tmp;
+    long lastflag;
+} splitls;
+
+#define SPL(ls) ((splitls *)(ls)->content)
+
+static int split_setup(SUNLinearSolver ls, SUNMatrix A)
+{
+    splitls *p = SPL(ls);
+    double *D = SUNDenseMatrix_Data(A);
+    const sunindextype n = p->n, nr = p->nr, ns = n - nr;
+    for (sunindextype j = 0; j < nr; j++)
+        p->cr[j] = D + j * n;
+    for (sunindextype j = 0; j < ns; j++)
+        p->cs[j] = D + (nr + j) * n + nr;
+    sunindextype f = SUNDlsMat_denseGETRF(p->cr, nr, nr, p->piv);
+    if (!f && (f = SUNDlsMat_denseGETRF(p->cs, ns, ns, p->piv + nr))) f += nr;
+    p->lastflag = (long)f;
+    return f ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
+}
+
+static int split_solve(SUNLinearSolver ls, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype tol)
+{
+    (void)tol;
+    splitls *p = SPL(ls);
+    const double *D = SUNDenseMatrix_Data(A), *in = N_VGetArrayPointer(b);
+    double *out = N_VGetArrayPointer(x), *w = p->tmp;
+    const sunindextype n = p->n, nr = p->nr;
+    for (sunindextype q = 0; q < n; q++)
+        w[q] = in[p->iperm[q]];
+    SUNDlsMat_denseGETRS(p->cs, n - nr, p->piv + nr, w + nr);
+    for (size_t k = 0; k < p->ncoup; k++) {
+        const size_t r = p->coup[2 * k], c = p->coup[2 * k + 1];
+        w[r] -= D[c * (size_t)n + r] * w[c];
+    }
+    SUNDlsMat_denseGETRS(p->cr, nr, p->piv, w);
+    for (sunindextype q = 0; q < n; q++)
+        out[p->iperm[q]] = w[q];
+    p->lastflag = 0;
+    return SUNLS_SUCCESS;
+}
+
+static sunindextype split_lastflag(SUNLinearSolver ls)
+{
+    return (sunindextype)SPL(ls)->lastflag;
+}
+
+static int split_free(SUNLinearSolver ls)
+{
+    if (!ls) return SUNLS_SUCCESS;
+    splitls *p = ls->content;
+    if (p) {
+        free(p->iperm);
+        free(p->cr);
+        free(p->piv);
+        free(p->coup);
+        free(p->tmp);
+        free(p);
+        ls->content = NULL;
+    }
+    SUNLinSolFreeEmpty(ls);
+    return SUNLS_SUCCESS;
+}
+
+/* Marks in inS the autonomous states of the pattern (ny x ny, compressed
+ * columns): those that do not depend, through any chain of entries, on
+ * every state. Together they are closed: their rows have entries in their
+ * own columns only. Returns how many, or -1 when out of memory. */
+static long autonomous_states(size_t ny, size_t nnz, const size_t *colptr, const size_t *rowind,
+                              unsigned char *inS)
+{
+    /* The rows' entries (the pattern's transpose), then a depth-first
+     * search from each state over the columns of the rows it reaches. */
+    long k = -1;
+    size_t *rp = calloc(ny + 1, sizeof *rp), *ci = malloc((nnz + 1) * sizeof *ci);
+    size_t *stack = malloc((ny + 1) * sizeof *stack);
+    unsigned char *seen = malloc(ny + 1);
+    if (!rp || !ci || !stack || !seen) goto out;
+    for (size_t e = 0; e < nnz; e++)
+        rp[rowind[e] + 1]++;
+    for (size_t r = 0; r < ny; r++)
+        rp[r + 1] += rp[r];
+    for (size_t c = 0; c < ny; c++)
+        for (size_t e = colptr[c]; e < colptr[c + 1]; e++)
+            ci[rp[rowind[e]]++] = c;
+    for (size_t r = ny; r > 0; r--) /* rp[r] moved to the end of row r: shift back */
+        rp[r] = rp[r - 1];
+    rp[0] = 0;
+    k = 0;
+    for (size_t i = 0; i < ny; i++) {
+        memset(seen, 0, ny);
+        size_t top = 0, nseen = 1;
+        seen[i] = 1;
+        stack[top++] = i;
+        while (top && nseen < ny) {
+            const size_t r = stack[--top];
+            for (size_t e = rp[r]; e < rp[r + 1]; e++)
+                if (!seen[ci[e]]) {
+                    seen[ci[e]] = 1;
+                    nseen++;
+                    stack[top++] = ci[e];
+                }
+        }
+        inS[i] = nseen < ny;
+        k += inS[i];
+    }
+out:
+    free(rp);
+    free(ci);
+    free(stack);
+    free(seen);
+    return k;
+}
+
+/* The split solver over perm (the autonomous states last, ns of them) for
+ * the pattern, or NULL when out of memory. */
+static SUNLinearSolver split_new(size_t ny, size_t ns, const size_t *perm, const size_t *colptr,
+                                 const size_t *rowind, SUNContext ctx)
+{
+    SUNLinearSolver ls = SUNLinSolNewEmpty(ctx);
+    if (!ls) return NULL;
+    splitls *p = calloc(1, sizeof *p);
+    ls->content = p;
+    const size_t nr = ny - ns;
+    size_t ncoup = 0;
+    for (size_t c = 0; c < ny; c++)
+        for (size_t e = colptr[c]; e < colptr[c + 1]; e++)
+            ncoup += perm[c] >= nr && perm[rowind[e]] < nr;
+    if (!p || !(p->iperm = malloc(ny * sizeof *p->iperm)) ||
+        !(p->cr = malloc(ny * sizeof *p->cr)) || !(p->piv = malloc(ny * sizeof *p->piv)) ||
+        !(p->coup = malloc((2 * ncoup + 1) * sizeof *p->coup)) ||
+        !(p->tmp = malloc(ny * sizeof *p->tmp))) {
+        split_free(ls);
+        return NULL;
+    }
+    p->n = (sunindextype)ny;
+    p->nr = (sunindextype)nr;
+    p->perm = perm;
+    p->cs = p->cr + nr;
+    for (size_t i = 0; i < ny; i++)
+        p->iperm[perm[i]] = i;
+    for (size_t c = 0; c < ny; c++)
+        for (size_t e = colptr[c]; e < colptr[c + 1]; e++)
+            if (perm[c] >= nr && perm[rowind[e]] < nr) {
+                p->coup[2 * p->ncoup] = perm[rowind[e]];
+                p->coup[2 * p->ncoup + 1] = perm[c];
+                p->ncoup++;
+            }
+    direct_ops(ls, split_setup, split_solve, split_lastflag, split_free);
+    return ls;
+}
+
+/* The order of the dense Newton matrix for the pattern: with split, the
+ * autonomous states last, *ns of them (0 when none are, or all), else the
+ * states' own; perm (ny) takes each state to its row and column there, pos
+ * (nnz) each entry of the pattern to its place in the column-major matrix.
+ * Returns 0, or 1 when out of memory. */
+static int dense_order(size_t ny, size_t nnz, const size_t *colptr, const size_t *rowind, int split,
+                       size_t *perm, size_t *pos, size_t *ns)
+{
+    unsigned char *inS = calloc(ny + 1, 1);
+    if (!inS) return 1;
+    long k = split ? autonomous_states(ny, nnz, colptr, rowind, inS) : 0;
+    if (k < 0) {
+        free(inS);
+        return 1;
+    }
+    *ns = k > 0 && (size_t)k < ny ? (size_t)k : 0;
+    for (size_t i = 0, kr = 0, ks = ny - *ns; i < ny; i++)
+        perm[i] = *ns && inS[i] ? ks++ : kr++;
+    free(inS);
+    for (size_t c = 0; c < ny; c++)
+        for (size_t e = colptr[c]; e < colptr[c + 1]; e++)
+            pos[e] = perm[c] * ny + perm[rowind[e]];
+    return 0;
+}
+
+/* The dense linear solver on A in the order of dense_order: split in two
+ * when ns > 0, else LAPACK's or SUNDIALS' LU. NULL when out of memory. */
+static SUNLinearSolver dense_new(scn_linsol lsk, size_t ny, size_t ns, const size_t *perm,
+                                 const size_t *colptr, const size_t *rowind, N_Vector y,
+                                 SUNMatrix A, SUNContext ctx)
+{
+    if (ns) return split_new(ny, ns, perm, colptr, rowind, ctx);
+    return lsk == SCN_LS_LAPACK ? lap_new((int)ny, ctx) : SUNLinSol_Dense(y, A, ctx);
+}
+
+cfii_status integ_dense_solve(size_t ny, const size_t *colptr, const size_t *rowind,
+                              const double *a, const double *b, double *x, size_t *split)
+{
+    cfii_status rc = CFII_ENOMEM;
+    SUNContext ctx = NULL;
+    N_Vector vb = NULL, vx = NULL;
+    SUNMatrix A = NULL;
+    SUNLinearSolver LS = NULL;
+    const size_t nnz = colptr[ny];
+    size_t *perm = malloc((ny + 1) * sizeof *perm), *pos = malloc((nnz + 1) * sizeof *pos), ns;
+    if (!perm || !pos || SUNContext_Create(CFII_COMM_NULL, &ctx)) goto out;
+    if (!(vb = N_VNew_Serial((sunindextype)ny, ctx)) || !(vx = N_VClone(vb)) ||
+        !(A = SUNDenseMatrix((sunindextype)ny, (sunindextype)ny, ctx)))
+        goto out;
+    if (dense_order(ny, nnz, colptr, rowind, 1, perm, pos, &ns)) goto out;
+    double *D = SUNDenseMatrix_Data(A);
+    for (size_t c = 0; c < ny; c++)
+        for (size_t r = 0; r < ny; r++)
+            D[perm[c] * ny + perm[r]] = a[c * ny + r];
+    memcpy(N_VGetArrayPointer(vb), b, ny * sizeof *b);
+    if (!(LS = dense_new(SCN_LS_DENSE, ny, ns, perm, colptr, rowind, vb, A, ctx))) goto out;
+    rc = CFII_ESOLVER;
+    if (SUNLinSolInitialize(LS) || SUNLinSolSetup(LS, A) || SUNLinSolSolve(LS, A, vx, vb, 0))
+        goto out;
+    memcpy(x, N_VGetArrayPointer(vx), ny * sizeof *x);
+    *split = ns;
+    rc = CFII_OK;
+out:
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    if (vx) N_VDestroy(vx);
+    if (vb) N_VDestroy(vb);
+    if (ctx) SUNContext_Free(&ctx);
+    free(perm);
+    free(pos);
+    return rc;
+}
+
 #ifdef CFII_HAVE_KLU
 /* ------------------------------------------ KLU as CVODE's linear solver */
 
@@ -969,8 +1210,17 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
 #endif
     } else {
         if (!(A = SUNDenseMatrix((sunindextype)ny, (sunindextype)ny, ctx))) goto out;
-        if (!(LS = lsk == SCN_LS_LAPACK ? lap_new((int)ny, ctx) : SUNLinSol_Dense(y, A, ctx)))
+        /* The Newton matrix's order: the autonomous states last for the
+         * split solver, else the states'. */
+        size_t ns = 0;
+        if (!(u.perm = malloc((ny + 1) * sizeof *u.perm)) ||
+            !(u.pos = malloc((u.nnz + 1) * sizeof *u.pos)) ||
+            dense_order(ny, u.nnz, u.colptr, u.rowind,
+                        lsk == SCN_LS_DENSE && o->jacobian == SCN_JAC_HYBRID, u.perm, u.pos, &ns))
             goto out;
+        stats->dense_split = (long)ns;
+        LS = dense_new(lsk, ny, ns, u.perm, u.colptr, u.rowind, y, A, ctx);
+        if (!LS) goto out;
     }
     rc = CFII_ESOLVER;
     CK(CVodeSetLinearSolver(cv, LS, A));
@@ -1068,6 +1318,8 @@ out:
     if (y) N_VDestroy(y);
     free(u.jtmp);
     free(u.jvals);
+    free(u.pos);
+    free(u.perm);
     free(u.afp);
     free(u.afe);
     free(u.afc);

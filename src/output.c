@@ -642,8 +642,9 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
     json_num(f, st->last_step);
     fprintf(f,
             ", \"linear_solver\": \"%s\", \"jacobian_nonzeros\": %ld, "
-            "\"jacobian_groups\": %ld, \"restarts\": %ld",
-            scn_linsol_name(st->linear_solver), st->jac_nnz, st->jac_groups, st->restarts);
+            "\"jacobian_groups\": %ld, \"dense_split\": %ld, \"restarts\": %ld",
+            scn_linsol_name(st->linear_solver), st->jac_nnz, st->jac_groups, st->dense_split,
+            st->restarts);
     json_kv(f, ", ", "rtol", s->solver.rtol);
     json_kv(f, ", ", "atol", s->solver.atol);
     json_kv(f, ", ", "plant_tol", s->solver.plant_tol);

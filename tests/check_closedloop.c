@@ -1,7 +1,8 @@
 /* check_closedloop.c: the assembled closed loop (closedloop.c): the command
  * filter against its exact solution, the initial state of controller.md
  * section 5, the Jacobian against plain difference quotients, the row
- * solves' first-order values against evaluated ones, any m and n_j,
+ * solves' first-order values against evaluated ones, the dense solver's
+ * blocks against the equations, any m and n_j,
  * and a non-finite right-hand side reported with its signal and time. */
 #include <check.h>
 #include <math.h>
@@ -416,6 +417,67 @@ START_TEST(rows_linear_match_evaluated_rows)
 }
 END_TEST
 
+/* The dense solver against the equations it solves: Newton matrices
+ * I - gamma J with random J on the loop's pattern, and random right-hand
+ * sides. Returns how many states it split off. */
+static size_t dense_solve_at(const char *path, char *const *sets, size_t nsets, unsigned seed)
+{
+    scn_scenario *s;
+    cl_model *m = build_model(path, sets, nsets, &s);
+    size_t n = cl_size(m), nnz, ng, split = 0;
+    const size_t *cp, *ri;
+    cl_jac_pattern(m, &nnz, &cp, &ri, &ng);
+    double *a = calloc(n * n, sizeof *a), *b = calloc(n, sizeof *b), *x = calloc(n, sizeof *x);
+    srand(seed);
+    for (int trial = 0; trial < 5; trial++) {
+        memset(a, 0, n * n * sizeof *a);
+        const double gamma = trial < 2 ? 0.05 : 5e-3;
+        for (size_t c = 0; c < n; c++) {
+            for (size_t e = cp[c]; e < cp[c + 1]; e++)
+                a[c * n + ri[e]] = -gamma * 20 * (rand() / (double)RAND_MAX - 0.5);
+            a[c * n + c] += 1;
+            b[c] = rand() / (double)RAND_MAX - 0.5;
+        }
+        size_t sp = 99;
+        ck_assert_int_eq(integ_dense_solve(n, cp, ri, a, b, x, &sp), CFII_OK);
+        ck_assert(trial == 0 || sp == split);
+        split = sp;
+        double worst = 0, amax = 0, xmax = 0;
+        for (size_t i = 0; i < n; i++)
+            xmax = fmax(xmax, fabs(x[i]));
+        for (size_t r = 0; r < n; r++) {
+            double acc = -b[r];
+            for (size_t c = 0; c < n; c++) {
+                acc += a[c * n + r] * x[c];
+                amax = fmax(amax, fabs(a[c * n + r]));
+            }
+            worst = fmax(worst, fabs(acc));
+        }
+        ck_assert_msg(worst <= 1e-13 * (n * amax * xmax + 1), "%s trial %d: residual %g", path,
+                      trial, worst);
+    }
+    printf("dense solver %s: %zu states, %zu split off\n", path, n, split);
+    free(a), free(b), free(x);
+    cl_free(m);
+    scn_free(s);
+    return split;
+}
+
+START_TEST(dense_solver_solves_in_blocks)
+{
+    /* Subsystem 1 of Example 1 does not see subsystem 2: its 14 states,
+     * x11, x12 and both exosystems (4) depend on none of the other 16. In
+     * the USV every subsystem sees every other; its van der Pol
+     * disturbances (3 x 2) see nothing else. */
+    char *nuss[] = {"controller.last_step=nussbaum", "controller.adaptation=lyapunov"};
+    ck_assert_uint_eq(dense_solve_at(src_path("scenarios/example1.yaml"), NULL, 0, 41), 20);
+    ck_assert_uint_eq(dense_solve_at(src_path("scenarios/example1.yaml"), nuss, 2, 42), 20);
+    ck_assert_uint_eq(dense_solve_at(src_path("scenarios/example2_usv.yaml"), NULL, 0, 43), 6);
+    dense_solve_at(src_path("tests/data/mimo3.yaml"), NULL, 0, 44);
+    dense_solve_at(src_path("tests/data/minimal.yaml"), NULL, 0, 45);
+}
+END_TEST
+
 START_TEST(any_orders_and_sizes)
 {
     run_result r;
@@ -461,6 +523,7 @@ int main(void)
                                   output_only_signals_are_evaluated_for_the_rows,
                                   plant_rows_equal_full_rows,
                                   rows_linear_match_evaluated_rows,
+                                  dense_solver_solves_in_blocks,
                                   any_orders_and_sizes,
                                   non_finite_rate_is_reported,
                                   NULL};

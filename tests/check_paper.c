@@ -70,10 +70,13 @@ START_TEST(identity_inertia_is_bit_for_bit)
 {
     char path[256];
     with_inertia(src_path("scenarios/example1.yaml"), "[[1, 0], [0, 1]]", path, sizeof path);
-    static const char *const short_run[] = {"time.end=5"};
+    /* LAPACK's LU on the states' own order: the dense solver would split
+     * the plain loop's matrix in two (subsystem 1 does not see subsystem
+     * 2), which M couples, and a different factorisation differs in bits. */
+    static const char *const short_run[] = {"time.end=5", "solver.linear_solver=lapack"};
     run_result plain, coupled;
-    run_scenario(src_path("scenarios/example1.yaml"), short_run, 1, &plain);
-    run_scenario(path, short_run, 1, &coupled);
+    run_scenario(src_path("scenarios/example1.yaml"), short_run, 2, &plain);
+    run_scenario(path, short_run, 2, &coupled);
     unlink(path);
     ck_assert_msg(plain.status == CFII_OK && coupled.status == CFII_OK, "%s %s", plain.msg.text,
                   coupled.msg.text);

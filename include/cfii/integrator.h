@@ -24,6 +24,7 @@ typedef struct integ_stats {
     int order;
     scn_linsol linear_solver; /* the one used (never auto) */
     long jac_nnz, jac_groups; /* the Jacobian's pattern: entries, column groups */
+    long dense_split;         /* dense LU: the autonomous states split off (0: none) */
 } integ_stats;
 
 /* solver.linear_solver: auto takes KLU (when built with it) for a Jacobian
@@ -40,6 +41,13 @@ typedef cfii_status (*integ_output_fn)(void *ud, double t, const double *y, cfii
  * CFII_ESOLVER with the time reached, CVODE's reason and a hint. */
 cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, void *ud,
                       integ_stats *stats, cfii_msg *msg);
+
+/* For tests: solves a x = b (a: ny x ny, column-major, whose entries outside
+ * the pattern colptr/rowind and its diagonal are zero) with the dense solver
+ * integ_run uses for that pattern: in two diagonal blocks when some states
+ * depend on only some of the others (their number to *split), else one. */
+cfii_status integ_dense_solve(size_t ny, const size_t *colptr, const size_t *rowind,
+                              const double *a, const double *b, double *x, size_t *split);
 
 /* SUNDIALS version string, for the summary. */
 const char *integ_sundials_version(void);
