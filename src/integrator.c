@@ -635,17 +635,23 @@ static int direct_initialize(SUNLinearSolver ls)
     return SUNLS_SUCCESS;
 }
 
-/* The operations of a direct solver: the common three and its own four. */
+/* The last flag of a direct solver, whose content starts with it. */
+static sunindextype direct_lastflag(SUNLinearSolver ls)
+{
+    return (sunindextype)(*(const long *)ls->content);
+}
+
+/* The operations of a direct solver: the common four and its own three. */
 static void direct_ops(SUNLinearSolver ls, int (*setup)(SUNLinearSolver, SUNMatrix),
                        int (*solve)(SUNLinearSolver, SUNMatrix, N_Vector, N_Vector, sunrealtype),
-                       sunindextype (*lastflag)(SUNLinearSolver), int (*freefn)(SUNLinearSolver))
+                       int (*freefn)(SUNLinearSolver))
 {
     ls->ops->gettype = direct_gettype;
     ls->ops->getid = direct_getid;
     ls->ops->initialize = direct_initialize;
     ls->ops->setup = setup;
     ls->ops->solve = solve;
-    ls->ops->lastflag = lastflag;
+    ls->ops->lastflag = direct_lastflag;
     ls->ops->free = freefn;
 }
 
@@ -654,9 +660,9 @@ static void direct_ops(SUNLinearSolver ls, int (*setup)(SUNLinearSolver, SUNMatr
 /* A SUNLinearSolver over LAPACK's dgetrf/dgetrs (the one cfii is linked
  * with), on CVODE's dense matrix, in place. */
 typedef struct lapls {
+    long lastflag; /* first: direct_lastflag reads it */
     int n;
     int *piv;
-    long lastflag;
 } lapls;
 
 #define LAP(ls) ((lapls *)(ls)->content)
@@ -677,11 +683,6 @@ static int lap_solve(SUNLinearSolver ls, SUNMatrix A, N_Vector x, N_Vector b, su
     int info = la_lu_solve(SUNDenseMatrix_Data(A), l->n, l->piv, N_VGetArrayPointer(x));
     l->lastflag = info;
     return info ? SUNLS_PACKAGE_FAIL_UNREC : SUNLS_SUCCESS;
-}
-
-static sunindextype lap_lastflag(SUNLinearSolver ls)
-{
-    return (sunindextype)LAP(ls)->lastflag;
 }
 
 static int lap_free(SUNLinearSolver ls)
@@ -707,7 +708,7 @@ static SUNLinearSolver lap_new(int n, SUNContext ctx)
         return NULL;
     }
     l->n = n;
-    direct_ops(ls, lap_setup, lap_solve, lap_lastflag, lap_free);
+    direct_ops(ls, lap_setup, lap_solve, lap_free);
     return ls;
 }
 
@@ -719,6 +720,7 @@ static SUNLinearSolver lap_new(int n, SUNContext ctx)
  * that order, each diagonal block is factored in place by SUNDIALS' dense
  * LU, and a solve is A_SS x_S = b_S, then A_RR x_R = b_R - A_RS x_S. */
 typedef struct splitls {
+    long lastflag;       /* first: direct_lastflag reads it */
     sunindextype n, nr;  /* all states, and those of R (S is the rest) */
     const size_t *perm;  /* state -> its row and column in the matrix */
     size_t *iperm;       /* and back */
@@ -726,7 +728,6 @@ typedef struct splitls {
     sunindextype *piv;   /* pivots: R's, then S's */
     size_t ncoup, *coup; /* A_RS's entries: (row, column) in the matrix */
     double *tmp;
-    long lastflag;
 } splitls;
 
 #define SPL(ls) ((splitls *)(ls)->content)
@@ -765,11 +766,6 @@ static int split_solve(SUNLinearSolver ls, SUNMatrix A, N_Vector x, N_Vector b, 
         out[p->iperm[q]] = w[q];
     p->lastflag = 0;
     return SUNLS_SUCCESS;
-}
-
-static sunindextype split_lastflag(SUNLinearSolver ls)
-{
-    return (sunindextype)SPL(ls)->lastflag;
 }
 
 static int split_free(SUNLinearSolver ls)
@@ -873,7 +869,7 @@ static SUNLinearSolver split_new(size_t ny, size_t ns, const size_t *perm, const
                 p->coup[2 * p->ncoup + 1] = perm[c];
                 p->ncoup++;
             }
-    direct_ops(ls, split_setup, split_solve, split_lastflag, split_free);
+    direct_ops(ls, split_setup, split_solve, split_free);
     return ls;
 }
 
@@ -961,10 +957,10 @@ out:
  * (what SUNDIALS' own KLU module keeps, with klu_refactor) can be useless
  * for it. */
 typedef struct kluls {
+    long lastflag; /* first: direct_lastflag reads it */
     klu_l_common common;
     klu_l_symbolic *sym;
     klu_l_numeric *num;
-    long lastflag;
 } kluls;
 
 _Static_assert(sizeof(sunindextype) == sizeof(SuiteSparse_long), "KLU and SUNDIALS indices");
@@ -1001,11 +997,6 @@ static int klu_solve_fn(SUNLinearSolver ls, SUNMatrix A, N_Vector x, N_Vector b,
     return ok ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_UNREC;
 }
 
-static sunindextype klu_lastflag(SUNLinearSolver ls)
-{
-    return (sunindextype)KLS(ls)->lastflag;
-}
-
 static int klu_free_fn(SUNLinearSolver ls)
 {
     if (!ls) return SUNLS_SUCCESS;
@@ -1031,7 +1022,7 @@ static SUNLinearSolver klu_new(SUNContext ctx)
         return NULL;
     }
     klu_l_defaults(&k->common);
-    direct_ops(ls, klu_setup, klu_solve_fn, klu_lastflag, klu_free_fn);
+    direct_ops(ls, klu_setup, klu_solve_fn, klu_free_fn);
     return ls;
 }
 #endif
