@@ -1,18 +1,19 @@
 #!/usr/bin/env python3
-"""How Example 1's accuracy spreads over initial states, with the settings
-given (not a test): for x11(0) = 0.970, 0.971, ..., 1.030 it runs Example 1
-with the settings and against its own tight run (rtol 1e-11, atol 1e-13),
-and prints, over the 25 states 0.988 to 1.012 and over all 61, the mean
-steps, the median, 90th percentile and largest deviation of any e_j from
-the tight run over all output samples, and how many are above 1e-4; then
-x11(0) = 1 itself. With --wide, 241 states x11(0) = 0.940 to 1.060 in steps
-of 0.0005 instead (about 16 s): fine enough to tell two settings' tails
-apart, where which of 61 runs land above 1e-4 is partly chance.
-One run's deviation at rtol 1e-6 is a draw from this spread
-(docs/solver.md), which is what a change of the solver should be judged by.
-Runs two at a time; about 4 s on this machine.
+"""How a scenario's accuracy spreads over initial states, with the settings
+given (not a test): for 61 initial values of one plant state, its own
+x(0) (1 + 0.001 k) for k = -30 ... 30 (Example 1's x11(0) = 0.970, 0.971,
+..., 1.030 by default), it runs the scenario with the settings and against
+its own tight run (rtol 1e-11, atol 1e-13), and prints, over the 25 values
+within 1.2 % of x(0) and over all 61, the mean steps, the median, 90th
+percentile and largest deviation of any e_j from the tight run over all
+output samples, and how many are above 1e-4; then x(0) itself. With --wide,
+241 values within 6 % (steps of 0.05 %) instead, about 16 s for Example 1:
+fine enough to tell two settings' tails apart, where which of 61 runs land
+above 1e-4 is partly chance. One run's deviation at rtol 1e-6 is a draw
+from this spread (docs/solver.md), which is what a change of the solver
+should be judged by. Runs two at a time; about 4 s for Example 1.
 
-    scripts/spread.py [--cfii BIN] [--wide] [PATH=VALUE]...
+    scripts/spread.py [--cfii BIN] [--wide] [--scenario FILE --state NAME] [PATH=VALUE]...
 """
 import os
 import statistics
@@ -25,67 +26,85 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from cfiimetrics import TIGHT, e_deviation, run_cfii  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SCENARIO = os.path.join(ROOT, "scenarios", "example1.yaml")
+USAGE = ("usage: scripts/spread.py [--cfii BIN] [--wide] [--scenario FILE --state NAME] "
+         "[PATH=VALUE]...")
 
 
-def one(cfii, sets, x):
-    """(x11(0), steps, largest abs(e_j - e_j tight)) of one initial state."""
+def fail(msg, code=2):
+    print(f"cfii: spread.py: {msg}", file=sys.stderr)
+    sys.exit(code)
+
+
+def one(cfii, scn, state, sets, k, x):
+    """(k, steps, largest abs(e_j - e_j tight)) with state(0) = x."""
     with tempfile.TemporaryDirectory() as d:
-        x0 = [f"plant.states.x11.init={x:.4f}"]
-        _, tight = run_cfii(cfii, SCENARIO, x0 + TIGHT, d, "tight")
-        data, rows = run_cfii(cfii, SCENARIO, x0 + sets, d, "run")
+        x0 = [f"plant.states.{state}.init={x!r}"]
+        _, tight = run_cfii(cfii, scn, x0 + sets + TIGHT, d, "tight")
+        data, rows = run_cfii(cfii, scn, x0 + sets, d, "run")
         if data is None or data["status"] not in ("ok", "bound failed") or not tight:
-            sys.exit(f"cfii: spread.py: the run at x11(0) = {x:.4f} failed: "
-                     f"{data['message'] if data else 'no summary'}")
-        return x, data["solver"]["steps"], e_deviation(rows, tight)[0]
+            fail(f"the run at {state}(0) = {x:.6g} failed: "
+                 f"{data['message'] if data else 'no summary'}", 1)
+        return k, data["solver"]["steps"], e_deviation(rows, tight)[0]
 
 
 def main():
     args = sys.argv[1:]
-    usage = "usage: scripts/spread.py [--cfii BIN] [--wide] [PATH=VALUE]..."
     cfii = os.path.join(ROOT, "build", "cfii")
-    wide = False
-    while args[:1] in (["--cfii"], ["--wide"]):
+    scn, state, wide = os.path.join(ROOT, "scenarios", "example1.yaml"), "x11", False
+    while args[:1] in (["--cfii"], ["--wide"], ["--scenario"], ["--state"]):
         if args[0] == "--wide":
             wide, args = True, args[1:]
             continue
         if len(args) < 2:
-            print(f"cfii: spread.py: --cfii needs a program ({usage})", file=sys.stderr)
-            sys.exit(2)
-        cfii, args = args[1], args[2:]
+            fail(f"{args[0]} needs a value ({USAGE})")
+        if args[0] == "--cfii":
+            cfii = args[1]
+        elif args[0] == "--scenario":
+            scn = args[1]
+        else:
+            state = args[1]
+        args = args[2:]
     bad = [a for a in args if "=" not in a or a.startswith("-")]
     if bad:
-        print(f"cfii: spread.py: not a PATH=VALUE setting: {bad[0]} ({usage})", file=sys.stderr)
-        sys.exit(2)
+        fail(f"not a PATH=VALUE setting: {bad[0]} ({USAGE})")
     if not (os.path.isfile(cfii) and os.access(cfii, os.X_OK)):
-        print(f"cfii: spread.py: {cfii} is not an executable file (scripts/build.sh builds it)",
-              file=sys.stderr)
-        sys.exit(2)
-    # The settings checked once, with cfii's own message (exit 2).
+        fail(f"{cfii} is not an executable file (scripts/build.sh builds it)")
+    # The settings and the state checked once, with cfii's own message (exit 2).
     sets = [a for kv in args for a in ("--set", kv)]
-    chk = subprocess.run([cfii, "check", SCENARIO, *sets], capture_output=True, text=True)
+    chk = subprocess.run([cfii, "check", scn, *sets, "--set", f"plant.states.{state}.init=0"],
+                         capture_output=True, text=True)
     if chk.returncode != 0:
         sys.stderr.write(chk.stderr)
         sys.exit(2)
+    with tempfile.TemporaryDirectory() as d:
+        data, rows = run_cfii(cfii, scn, args + ["time.end=1e-6", "output.settle=0"], d, "x0")
+    if not rows or state not in rows[0]:
+        fail(f"no initial value of {state} from {scn}", 1)
+    x0 = rows[0][state]
     if wide:
-        xs = [round(0.940 + 0.0005 * k, 4) for k in range(241)]
-        groups = [("x11(0) = 0.940 to 1.060", lambda x: True)]
+        ks, inner = range(-120, 121), None
+        scale = 0.0005
     else:
-        xs = [round(0.970 + 0.001 * k, 3) for k in range(61)]
-        groups = [("x11(0) = 0.988 to 1.012", lambda x: 0.9875 < x < 1.0125),
-                  ("x11(0) = 0.970 to 1.030", lambda x: True)]
+        ks, inner = range(-30, 31), 12
+        scale = 0.001
     with ThreadPoolExecutor(2) as ex:
-        res = list(ex.map(lambda x: one(cfii, args, x), xs))
-    print(f"Example 1 with {' '.join(args) or 'the defaults'} ({cfii}):")
-    for label, keep in groups:
+        res = list(ex.map(lambda k: one(cfii, scn, state, args, k, round(x0 * (1 + scale * k), 12)),
+                          ks))
+    name = os.path.basename(scn)
+    print(f"{name} with {' '.join(args) or 'the defaults'} ({cfii}):")
+    groups = [(lambda k: True, len(ks) // 2)]
+    if inner:
+        groups.insert(0, (lambda k: abs(k) <= inner, inner))
+    for keep, half in groups:
         rs = [r for r in res if keep(r[0])]
         devs = sorted(r[2] for r in rs)
         p90 = devs[round(0.9 * (len(devs) - 1))]
-        print(f"  {label}: {len(rs)} runs, mean steps {statistics.mean(r[1] for r in rs):.0f}, "
-              f"median deviation {statistics.median(devs):.1e}, 90th percentile {p90:.1e}, "
-              f"largest {devs[-1]:.1e}, {sum(d > 1e-4 for d in devs)} above 1e-4")
-    x, steps, dev = next(r for r in res if r[0] == 1.0)
-    print(f"  x11(0) = 1: {steps} steps, deviation {dev:.1e}")
+        print(f"  {state}(0) = {x0 * (1 - scale * half):.6g} to {x0 * (1 + scale * half):.6g}: "
+              f"{len(rs)} runs, mean steps {statistics.mean(r[1] for r in rs):.0f}, median "
+              f"deviation {statistics.median(devs):.1e}, 90th percentile {p90:.1e}, largest "
+              f"{devs[-1]:.1e}, {sum(d > 1e-4 for d in devs)} above 1e-4")
+    _, steps, dev = next(r for r in res if r[0] == 0)
+    print(f"  {state}(0) = {x0:.6g}: {steps} steps, deviation {dev:.1e}")
 
 
 if __name__ == "__main__":
