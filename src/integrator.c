@@ -5,9 +5,10 @@
  * (39)) integrable with default settings (docs/solver.md explains them):
  *  - the Jacobian comes from cl_jac: difference quotients on the structural
  *    pattern, a group of columns at a time, and the exact derivative of w in
- *    the actuator rows; it goes to SUNDIALS' dense LU, to LAPACK, or to KLU
- *    on CVODE's compressed-column matrix (a thin adapter that factors with
- *    pivoting at every setup), picked by size and density;
+ *    the actuator rows; it goes to SUNDIALS' dense LU (in two diagonal
+ *    blocks where some states do not depend on every other), to LAPACK, or
+ *    to KLU on CVODE's compressed-column matrix (a thin adapter that factors
+ *    with pivoting at every setup), picked by size and density;
  *  - the nonlinear solver is CVODE's own Newton iteration (the control flow of
  *    SUNDIALS' sunnonlinsol_newton, CVODE's convergence test) with one extra
  *    step: after each Newton update every actuator row of the BDF system is
@@ -714,16 +715,17 @@ static SUNLinearSolver lap_new(int n, SUNContext ctx)
 
 /* ------------- dense LU in two blocks: the autonomous states split off */
 
-/* With the states ordered so that the autonomous ones (S, which depend on
- * nothing else: the exosystems') come last, the Newton matrix I - gamma J
- * is block upper triangular, [A_RR A_RS; 0 A_SS]: linsys_fn scatters it in
- * that order, each diagonal block is factored in place by SUNDIALS' dense
- * LU, and a solve is A_SS x_S = b_S, then A_RR x_R = b_R - A_RS x_S. */
+/* With the states ordered so that the autonomous ones come last (S: those
+ * that do not depend on every other state, such as the exosystems', or a
+ * subsystem that the others feed but that sees none of them), the Newton
+ * matrix I - gamma J is block upper triangular, [A_RR A_RS; 0 A_SS]:
+ * linsys_fn scatters it in that order, each diagonal block is factored in
+ * place by SUNDIALS' dense LU, and a solve is A_SS x_S = b_S, then
+ * A_RR x_R = b_R - A_RS x_S. */
 typedef struct splitls {
     long lastflag;       /* first: direct_lastflag reads it */
     sunindextype n, nr;  /* all states, and those of R (S is the rest) */
-    const size_t *perm;  /* state -> its row and column in the matrix */
-    size_t *iperm;       /* and back */
+    size_t *iperm;       /* the state of each row and column of the matrix */
     double **cr, **cs;   /* column pointers of A_RR and A_SS into the matrix */
     sunindextype *piv;   /* pivots: R's, then S's */
     size_t ncoup, *coup; /* A_RS's entries: (row, column) in the matrix */
@@ -858,7 +860,6 @@ static SUNLinearSolver split_new(size_t ny, size_t ns, const size_t *perm, const
     }
     p->n = (sunindextype)ny;
     p->nr = (sunindextype)nr;
-    p->perm = perm;
     p->cs = p->cr + nr;
     for (size_t i = 0; i < ny; i++)
         p->iperm[perm[i]] = i;
