@@ -12,6 +12,9 @@
  * that share no row (sparsity.c), and the exact derivative of the last-step
  * law (39) (or the Nussbaum law, section 4) by the chain rule through
  * z_{n+1}, wbar and chihat, which are smooth.
+ * For the integrator's actuator-row solves it keeps each subsystem's af_n'
+ * of the last right-hand side and sets the rows' values from it to first
+ * order (cl_rows_save, cl_rows_linear; controller.md section 3, step 6).
  * Named signals are evaluated after the plant's inputs and disturbances, in
  * dependency order. With an input-inertia matrix M the last channels of all
  * subsystems are coupled as in controller.md section 6.
