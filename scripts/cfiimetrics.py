@@ -62,3 +62,55 @@ def write_doc(path, text, echo=True):
         f.write(text)
     if echo:
         print(text)
+
+
+def script_fail(script, msg, code=2):
+    """Prints 'cfii: SCRIPT: MSG' to stderr and exits with code (2: usage)."""
+    import sys
+
+    print(f"cfii: {script}: {msg}", file=sys.stderr)
+    sys.exit(code)
+
+
+def check_settings(script, usage, cfii, scenario, sets):
+    """The checks a study script makes before it runs: every setting is
+    PATH=VALUE, cfii is an executable file, and `cfii check` takes the
+    scenario with the settings (else cfii's own message, exit 2)."""
+    import os
+    import subprocess
+    import sys
+
+    bad = [a for a in sets if "=" not in a or a.startswith("-")]
+    if bad:
+        script_fail(script, f"not a PATH=VALUE setting: {bad[0]} ({usage})")
+    if not (os.path.isfile(cfii) and os.access(cfii, os.X_OK)):
+        script_fail(script, f"{cfii} is not an executable file (scripts/build.sh builds it)")
+    flags = [a for kv in sets for a in ("--set", kv)]
+    chk = subprocess.run([cfii, "check", scenario, *flags], capture_output=True, text=True)
+    if chk.returncode != 0:
+        sys.stderr.write(chk.stderr)
+        sys.exit(2)
+
+
+def run_ok(data, rows):
+    """A run that finished (its bounds may have failed) and wrote rows."""
+    return data is not None and data["status"] in ("ok", "bound failed") and bool(rows)
+
+
+def plant_states(cfii, scenario, sets, row):
+    """The plant's states, from a run's first CSV row: the columns after t
+    that cfii takes as plant.states.NAME (the disturbances' outputs come
+    next, then the subsystems' S.* columns)."""
+    import subprocess
+
+    flags = [a for kv in sets for a in ("--set", kv)]
+    names = []
+    for c in list(row)[1:]:
+        if "." in c:
+            break
+        probe = subprocess.run(
+            [cfii, "check", scenario, *flags, "--set", f"plant.states.{c}.init={row[c]!r}"],
+            capture_output=True, text=True)
+        if probe.returncode == 0:
+            names.append(c)
+    return names

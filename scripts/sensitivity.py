@@ -13,21 +13,20 @@ time; a few seconds for the paper's examples.
     scripts/sensitivity.py [--cfii BIN] [--rel R] SCENARIO [PATH=VALUE]...
 """
 import os
-import subprocess
 import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from cfiimetrics import TIGHT, e_deviation, run_cfii  # noqa: E402
+from cfiimetrics import (TIGHT, check_settings, e_deviation, plant_states, run_cfii,  # noqa: E402
+                         run_ok, script_fail)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 USAGE = "usage: scripts/sensitivity.py [--cfii BIN] [--rel R] SCENARIO [PATH=VALUE]..."
 
 
 def fail(msg, code=2):
-    print(f"cfii: sensitivity.py: {msg}", file=sys.stderr)
-    sys.exit(code)
+    script_fail("sensitivity.py", msg, code)
 
 
 def main():
@@ -50,31 +49,12 @@ def main():
     if not args or args[0].startswith("-"):
         fail(f"no scenario ({USAGE})")
     scn, sets = args[0], args[1:]
-    bad = [a for a in sets if "=" not in a or a.startswith("-")]
-    if bad:
-        fail(f"not a PATH=VALUE setting: {bad[0]} ({USAGE})")
-    if not (os.path.isfile(cfii) and os.access(cfii, os.X_OK)):
-        fail(f"{cfii} is not an executable file (scripts/build.sh builds it)")
-    flags = [a for kv in sets for a in ("--set", kv)]
-    chk = subprocess.run([cfii, "check", scn, *flags], capture_output=True, text=True)
-    if chk.returncode != 0:
-        sys.stderr.write(chk.stderr)
-        sys.exit(2)
+    check_settings("sensitivity.py", USAGE, cfii, scn, sets)
     with tempfile.TemporaryDirectory() as d:
         data, tight = run_cfii(cfii, scn, sets + TIGHT, d, "tight")
-        if data is None or data["status"] not in ("ok", "bound failed") or not tight:
+        if not run_ok(data, tight):
             fail(f"the tight run failed: {data['message'] if data else 'no summary'}", 1)
-        # The plant's states are the columns after t that cfii takes as
-        # plant.states.NAME (the disturbances' outputs come next).
-        names = []
-        for c in list(tight[0])[1:]:
-            if "." in c:
-                break
-            probe = subprocess.run(
-                [cfii, "check", scn, *flags, "--set", f"plant.states.{c}.init={tight[0][c]!r}"],
-                capture_output=True, text=True)
-            if probe.returncode == 0:
-                names.append(c)
+        names = plant_states(cfii, scn, sets, tight[0])
 
         def one(name):
             x0 = tight[0][name]
@@ -82,7 +62,7 @@ def main():
             with tempfile.TemporaryDirectory() as dd:
                 res, rows = run_cfii(cfii, scn, sets + TIGHT +
                                      [f"plant.states.{name}.init={x0 + move!r}"], dd, "moved")
-            if res is None or res["status"] not in ("ok", "bound failed") or not rows:
+            if not run_ok(res, rows):
                 fail(f"the run with {name}(0) moved failed: "
                      f"{res['message'] if res else 'no summary'}", 1)
             dev, t, col = e_deviation(rows, tight)

@@ -17,13 +17,13 @@ should be judged by. Runs two at a time; about 4 s for Example 1.
 """
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from cfiimetrics import TIGHT, e_deviation, run_cfii  # noqa: E402
+from cfiimetrics import (TIGHT, check_settings, e_deviation, plant_states, run_cfii,  # noqa: E402
+                         run_ok, script_fail)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 USAGE = ("usage: scripts/spread.py [--cfii BIN] [--wide] [--scenario FILE --state NAME] "
@@ -31,8 +31,7 @@ USAGE = ("usage: scripts/spread.py [--cfii BIN] [--wide] [--scenario FILE --stat
 
 
 def fail(msg, code=2):
-    print(f"cfii: spread.py: {msg}", file=sys.stderr)
-    sys.exit(code)
+    script_fail("spread.py", msg, code)
 
 
 def one(cfii, scn, state, sets, k, x):
@@ -41,7 +40,7 @@ def one(cfii, scn, state, sets, k, x):
         x0 = [f"plant.states.{state}.init={x!r}"]
         _, tight = run_cfii(cfii, scn, x0 + sets + TIGHT, d, "tight")
         data, rows = run_cfii(cfii, scn, x0 + sets, d, "run")
-        if data is None or data["status"] not in ("ok", "bound failed") or not tight:
+        if not run_ok(data, rows) or not tight:
             fail(f"the run at {state}(0) = {x:.6g} failed: "
                  f"{data['message'] if data else 'no summary'}", 1)
         return k, data["solver"]["steps"], e_deviation(rows, tight)[0]
@@ -64,22 +63,16 @@ def main():
         else:
             state = args[1]
         args = args[2:]
-    bad = [a for a in args if "=" not in a or a.startswith("-")]
-    if bad:
-        fail(f"not a PATH=VALUE setting: {bad[0]} ({USAGE})")
-    if not (os.path.isfile(cfii) and os.access(cfii, os.X_OK)):
-        fail(f"{cfii} is not an executable file (scripts/build.sh builds it)")
-    # The settings and the state checked once, with cfii's own message (exit 2).
-    sets = [a for kv in args for a in ("--set", kv)]
-    chk = subprocess.run([cfii, "check", scn, *sets, "--set", f"plant.states.{state}.init=0"],
-                         capture_output=True, text=True)
-    if chk.returncode != 0:
-        sys.stderr.write(chk.stderr)
-        sys.exit(2)
+    check_settings("spread.py", USAGE, cfii, scn, args)
     with tempfile.TemporaryDirectory() as d:
         data, rows = run_cfii(cfii, scn, args + ["time.end=1e-6", "output.settle=0"], d, "x0")
-    if not rows or state not in rows[0]:
-        fail(f"no initial value of {state} from {scn}", 1)
+    if not run_ok(data, rows):
+        fail(f"the run for the initial state failed: {data['message'] if data else 'no summary'}",
+             1)
+    names = plant_states(cfii, scn, args, rows[0])
+    if state not in names:
+        fail(f"--state {state}: not a plant state of {scn} (its plant states: "
+             f"{', '.join(names)})")
     x0 = rows[0][state]
     if wide:
         ks, inner = range(-120, 121), None

@@ -74,13 +74,15 @@ typedef struct ud {
     int sparse;    /* CVODE's matrix is compressed-column (KLU) */
     size_t nnz, ngroups;
     const size_t *colptr, *rowind;
-    /* per subsystem j, the entries afe[afp[j]..afp[j+1]) of the Jacobian's
-     * row of af_n' (in jvals) and their columns afc; dafd: their product
-     * with a Newton step */
-    size_t *afp, *afe, *afc;
+    /* the pattern's rows (pattern_rows): row r's entries rp[r]..rp[r+1] of
+     * rcol (their columns) and rent (their places in jvals) */
+    size_t *rp, *rcol, *rent;
+    /* with the hybrid Jacobian, the row solves from cl_rows_linear: per
+     * subsystem the row of af_n', and dafd, its product with a Newton step;
+     * NULL otherwise */
+    size_t *afrow;
     double *dafd;
-    int rows_linear; /* the row solves from cl_rows_linear (jvals is the Jacobian) */
-    size_t *vidx;    /* per subsystem: index of v_j, and its saturation limit */
+    size_t *vidx; /* per subsystem: index of v_j, and its saturation limit */
     double *uM;
     const double *rtol, *atol; /* per component, for the weights (ewt_fn) */
     int v_limit;               /* solver.v_scale: limit */
@@ -426,14 +428,14 @@ static int project(pn *p, N_Vector ycor, void *cvode)
     size_t ny = cl_size(m);
     for (size_t i = 0; i < ny; i++)
         y[i] = yp[i] + yc[i];
-    if (p->u->rows_linear) {
+    if (p->u->afrow) {
         /* af_n' to first order from the residual's evaluation, which
          * cl_rows_save kept: the Newton step delta times the Jacobian's row. */
         const ud *u = p->u;
         for (size_t j = 0; j < cl_nsub(m); j++) {
             double acc = 0;
-            for (size_t e = u->afp[j]; e < u->afp[j + 1]; e++)
-                acc += u->jvals[u->afe[e]] * dl[u->afc[e]];
+            for (size_t e = u->rp[u->afrow[j]]; e < u->rp[u->afrow[j] + 1]; e++)
+                acc += u->jvals[u->rent[e]] * dl[u->rcol[e]];
             u->dafd[j] = acc;
         }
         if (cl_rows_linear(m, tcur, y, u->dafd) != 0) return 1;
@@ -475,7 +477,7 @@ static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector
     for (;;) {
         rv = p->sys(ycor, p->delta, mem);
         if (rv != SUN_NLS_SUCCESS) break;
-        if (p->u->rows_linear) cl_rows_save(p->u->m);
+        if (p->u->afrow) cl_rows_save(p->u->m);
         if (call_lsetup) {
             /* The setup's own time is the Newton matrix and its factors;
              * the Jacobian inside it is clocked on its own. */
@@ -512,7 +514,7 @@ static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector
             }
             rv = p->sys(ycor, p->delta, mem);
             if (rv != SUN_NLS_SUCCESS) break;
-            if (p->u->rows_linear) cl_rows_save(p->u->m);
+            if (p->u->afrow) cl_rows_save(p->u->m);
         }
         if (rv > 0 && !p->jcur && p->lsetup) {
             p->nconvfails++;
@@ -787,30 +789,47 @@ static int split_free(SUNLinearSolver ls)
     return SUNLS_SUCCESS;
 }
 
-/* Marks in inS the autonomous states of the pattern (ny x ny, compressed
- * columns): those that do not depend, through any chain of entries, on
- * every state. Together they are closed: their rows have entries in their
- * own columns only. Returns how many, or -1 when out of memory. */
-static long autonomous_states(size_t ny, size_t nnz, const size_t *colptr, const size_t *rowind,
-                              unsigned char *inS)
+/* The rows of the pattern (ny x ny, compressed columns, nnz = colptr[ny]
+ * entries), its transpose: row r's entries are rp[r]..rp[r+1] of rcol,
+ * their columns in ascending order, and of rent, their places in the
+ * compressed columns. Returns 0, or 1 when out of memory (nothing set). */
+static int pattern_rows(size_t ny, const size_t *colptr, const size_t *rowind, size_t **rp,
+                        size_t **rcol, size_t **rent)
 {
-    /* The rows' entries (the pattern's transpose), then a depth-first
-     * search from each state over the columns of the rows it reaches. */
+    const size_t nnz = colptr[ny];
+    size_t *p = calloc(ny + 2, sizeof *p), *c = malloc((nnz + 1) * sizeof *c);
+    size_t *e = malloc((nnz + 1) * sizeof *e);
+    if (!p || !c || !e) {
+        free(p), free(c), free(e);
+        return 1;
+    }
+    /* Counts into p[r + 2], starts into p[r + 1] as rows fill, then p[r]. */
+    for (size_t k = 0; k < nnz; k++)
+        p[rowind[k] + 2]++;
+    for (size_t r = 0; r < ny; r++)
+        p[r + 2] += p[r + 1];
+    for (size_t col = 0; col < ny; col++)
+        for (size_t k = colptr[col]; k < colptr[col + 1]; k++) {
+            const size_t q = p[rowind[k] + 1]++;
+            c[q] = col;
+            e[q] = k;
+        }
+    *rp = p, *rcol = c, *rent = e;
+    return 0;
+}
+
+/* Marks in inS the autonomous states of the pattern, given by its rows:
+ * those that do not depend, through any chain of entries, on every state.
+ * Together they are closed: their rows have entries in their own columns
+ * only. Returns how many, or -1 when out of memory. */
+static long autonomous_states(size_t ny, const size_t *rp, const size_t *rcol, unsigned char *inS)
+{
+    /* A depth-first search from each state over the columns of the rows it
+     * reaches. */
     long k = -1;
-    size_t *rp = calloc(ny + 1, sizeof *rp), *ci = malloc((nnz + 1) * sizeof *ci);
     size_t *stack = malloc((ny + 1) * sizeof *stack);
     unsigned char *seen = malloc(ny + 1);
-    if (!rp || !ci || !stack || !seen) goto out;
-    for (size_t e = 0; e < nnz; e++)
-        rp[rowind[e] + 1]++;
-    for (size_t r = 0; r < ny; r++)
-        rp[r + 1] += rp[r];
-    for (size_t c = 0; c < ny; c++)
-        for (size_t e = colptr[c]; e < colptr[c + 1]; e++)
-            ci[rp[rowind[e]]++] = c;
-    for (size_t r = ny; r > 0; r--) /* rp[r] moved to the end of row r: shift back */
-        rp[r] = rp[r - 1];
-    rp[0] = 0;
+    if (!stack || !seen) goto out;
     k = 0;
     for (size_t i = 0; i < ny; i++) {
         memset(seen, 0, ny);
@@ -820,18 +839,16 @@ static long autonomous_states(size_t ny, size_t nnz, const size_t *colptr, const
         while (top && nseen < ny) {
             const size_t r = stack[--top];
             for (size_t e = rp[r]; e < rp[r + 1]; e++)
-                if (!seen[ci[e]]) {
-                    seen[ci[e]] = 1;
+                if (!seen[rcol[e]]) {
+                    seen[rcol[e]] = 1;
                     nseen++;
-                    stack[top++] = ci[e];
+                    stack[top++] = rcol[e];
                 }
         }
         inS[i] = nseen < ny;
         k += inS[i];
     }
 out:
-    free(rp);
-    free(ci);
     free(stack);
     free(seen);
     return k;
@@ -874,17 +891,18 @@ static SUNLinearSolver split_new(size_t ny, size_t ns, const size_t *perm, const
     return ls;
 }
 
-/* The order of the dense Newton matrix for the pattern: with split, the
- * autonomous states last, *ns of them (0 when none are, or all), else the
- * states' own; perm (ny) takes each state to its row and column there, pos
- * (nnz) each entry of the pattern to its place in the column-major matrix.
- * Returns 0, or 1 when out of memory. */
-static int dense_order(size_t ny, size_t nnz, const size_t *colptr, const size_t *rowind, int split,
-                       size_t *perm, size_t *pos, size_t *ns)
+/* The order of the dense Newton matrix for the pattern (its columns and,
+ * from pattern_rows, its rows): with split, the autonomous states last, *ns
+ * of them (0 when none are, or all), else the states' own; perm (ny) takes
+ * each state to its row and column there, pos (nnz) each entry of the
+ * pattern to its place in the column-major matrix. Returns 0, or 1 when out
+ * of memory. */
+static int dense_order(size_t ny, const size_t *colptr, const size_t *rowind, const size_t *rp,
+                       const size_t *rcol, int split, size_t *perm, size_t *pos, size_t *ns)
 {
     unsigned char *inS = calloc(ny + 1, 1);
     if (!inS) return 1;
-    long k = split ? autonomous_states(ny, nnz, colptr, rowind, inS) : 0;
+    long k = split ? autonomous_states(ny, rp, rcol, inS) : 0;
     if (k < 0) {
         free(inS);
         return 1;
@@ -919,11 +937,14 @@ cfii_status integ_dense_solve(size_t ny, const size_t *colptr, const size_t *row
     SUNLinearSolver LS = NULL;
     const size_t nnz = colptr[ny];
     size_t *perm = malloc((ny + 1) * sizeof *perm), *pos = malloc((nnz + 1) * sizeof *pos), ns;
-    if (!perm || !pos || SUNContext_Create(CFII_COMM_NULL, &ctx)) goto out;
+    size_t *rp = NULL, *rcol = NULL, *rent = NULL;
+    if (!perm || !pos || pattern_rows(ny, colptr, rowind, &rp, &rcol, &rent) ||
+        SUNContext_Create(CFII_COMM_NULL, &ctx))
+        goto out;
     if (!(vb = N_VNew_Serial((sunindextype)ny, ctx)) || !(vx = N_VClone(vb)) ||
         !(A = SUNDenseMatrix((sunindextype)ny, (sunindextype)ny, ctx)))
         goto out;
-    if (dense_order(ny, nnz, colptr, rowind, 1, perm, pos, &ns)) goto out;
+    if (dense_order(ny, colptr, rowind, rp, rcol, 1, perm, pos, &ns)) goto out;
     double *D = SUNDenseMatrix_Data(A);
     for (size_t c = 0; c < ny; c++)
         for (size_t r = 0; r < ny; r++)
@@ -944,6 +965,9 @@ out:
     if (ctx) SUNContext_Free(&ctx);
     free(perm);
     free(pos);
+    free(rp);
+    free(rcol);
+    free(rent);
     return rc;
 }
 
@@ -1157,30 +1181,14 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
         u.vidx[j] = cl_v_index(m, j);
         u.uM[j] = info.uM;
     }
+    if (pattern_rows(ny, u.colptr, u.rowind, &u.rp, &u.rcol, &u.rent)) goto out;
     if (o->jacobian == SCN_JAC_HYBRID) {
-        /* The rows of af_n' in the pattern, for the row solves. */
-        if (!(u.afp = calloc(ns + 1, sizeof *u.afp)) || !(u.dafd = calloc(ns + 1, sizeof *u.dafd)))
+        /* The rows of af_n', for the row solves. */
+        if (!(u.afrow = malloc((ns + 1) * sizeof *u.afrow)) ||
+            !(u.dafd = calloc(ns + 1, sizeof *u.dafd)))
             goto out;
-        for (int pass = 0; pass < 2; pass++) {
-            size_t k = 0;
-            for (size_t j = 0; j < ns; j++) {
-                const size_t r = cl_afn_index(m, j);
-                if (!pass) u.afp[j] = k;
-                for (size_t c = 0; c < ny; c++)
-                    for (size_t e = u.colptr[c]; e < u.colptr[c + 1]; e++)
-                        if (u.rowind[e] == r) {
-                            if (pass) u.afe[k] = e, u.afc[k] = c;
-                            k++;
-                        }
-            }
-            if (!pass) {
-                u.afp[ns] = k;
-                if (!(u.afe = malloc((k + 1) * sizeof *u.afe)) ||
-                    !(u.afc = malloc((k + 1) * sizeof *u.afc)))
-                    goto out;
-            }
-        }
-        u.rows_linear = 1;
+        for (size_t j = 0; j < ns; j++)
+            u.afrow[j] = cl_afn_index(m, j);
     }
     rc = CFII_ESOLVER;
     u.rtol = N_VGetArrayPointer(rtol);
@@ -1204,14 +1212,15 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
         if (!(A = SUNDenseMatrix((sunindextype)ny, (sunindextype)ny, ctx))) goto out;
         /* The Newton matrix's order: the autonomous states last for the
          * split solver, else the states'. */
-        size_t ns = 0;
+        size_t nsplit = 0;
         if (!(u.perm = malloc((ny + 1) * sizeof *u.perm)) ||
             !(u.pos = malloc((u.nnz + 1) * sizeof *u.pos)) ||
-            dense_order(ny, u.nnz, u.colptr, u.rowind,
-                        lsk == SCN_LS_DENSE && o->jacobian == SCN_JAC_HYBRID, u.perm, u.pos, &ns))
+            dense_order(ny, u.colptr, u.rowind, u.rp, u.rcol,
+                        lsk == SCN_LS_DENSE && o->jacobian == SCN_JAC_HYBRID, u.perm, u.pos,
+                        &nsplit))
             goto out;
-        stats->dense_split = (long)ns;
-        LS = dense_new(lsk, ny, ns, u.perm, u.colptr, u.rowind, y, A, ctx);
+        stats->dense_split = (long)nsplit;
+        LS = dense_new(lsk, ny, nsplit, u.perm, u.colptr, u.rowind, y, A, ctx);
         if (!LS) goto out;
     }
     rc = CFII_ESOLVER;
@@ -1312,9 +1321,10 @@ out:
     free(u.jvals);
     free(u.pos);
     free(u.perm);
-    free(u.afp);
-    free(u.afe);
-    free(u.afc);
+    free(u.rp);
+    free(u.rcol);
+    free(u.rent);
+    free(u.afrow);
     free(u.dafd);
     free(u.vidx);
     free(u.uM);
