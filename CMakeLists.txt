@@ -13,22 +13,27 @@ set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g")
 if(NOT SUNDIALS_DIR AND EXISTS "${PROJECT_SOURCE_DIR}/.deps/sundials/lib/cmake/sundials/SUNDIALSConfig.cmake")
   set(SUNDIALS_DIR "${PROJECT_SOURCE_DIR}/.deps/sundials/lib/cmake/sundials")
 endif()
-find_package(SUNDIALS CONFIG REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
-message(STATUS "SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}")
-# KLU (SuiteSparse's sparse LU) on SUNDIALS' compressed-column matrix.
-find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse)
-if(KLU_INCLUDE_DIR AND TARGET SUNDIALS::sunmatrixsparse)
-  set(CFII_KLU SUNDIALS::sunmatrixsparse)
-  set(CFII_KLU_LIBS klu amd colamd btf suitesparseconfig)
-  message(STATUS "KLU from ${KLU_INCLUDE_DIR}")
-else()
-  message(WARNING "no KLU (Debian: libsuitesparse-dev): only dense linear solvers")
+find_package(SUNDIALS CONFIG COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
+if(NOT SUNDIALS_FOUND)
+  message(FATAL_ERROR "cfii: no SUNDIALS (CVODE) found. Build one into .deps/ with "
+          "scripts/build-deps.sh, install Debian's libsundials-dev, or point CMake at an existing "
+          "one: -DSUNDIALS_DIR=PREFIX/lib/cmake/sundials (a cluster module, spack: "
+          "-DSUNDIALS_DIR=$(spack location -i sundials)/lib/cmake/sundials).")
 endif()
+if(SUNDIALS_VERSION VERSION_LESS 6 OR NOT SUNDIALS_VERSION VERSION_LESS 8)
+  message(FATAL_ERROR "cfii: SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}: cfii builds with "
+          "SUNDIALS 6.x or 7.x (point -DSUNDIALS_DIR at one, or run scripts/build-deps.sh)")
+endif()
+message(STATUS "SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}")
 # muparser: the static build of scripts/build-deps.sh when it is there, else the system's.
 if(NOT muparser_DIR AND EXISTS "${PROJECT_SOURCE_DIR}/.deps/muparser/lib/cmake/muparser/muparserConfig.cmake")
   set(muparser_DIR "${PROJECT_SOURCE_DIR}/.deps/muparser/lib/cmake/muparser")
 endif()
-find_package(muparser CONFIG REQUIRED)
+find_package(muparser CONFIG)
+if(NOT muparser_FOUND)
+  message(FATAL_ERROR "cfii: no muparser found. Build it into .deps/ with scripts/build-deps.sh, "
+          "install Debian's libmuparser-dev, or point CMake at one: -Dmuparser_DIR=PREFIX/lib/cmake/muparser")
+endif()
 get_target_property(CFII_MUPARSER_TYPE muparser::muparser TYPE)
 message(STATUS "muparser from ${muparser_DIR} (${CFII_MUPARSER_TYPE})")
 find_package(Threads REQUIRED)
@@ -36,43 +41,116 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)
 
-# Static archives where Debian ships them. Each shared library costs start-up
-# time in the dynamic linker, and start-up is a large part of a 20 ms run
-# (OpenBLAS alone adds about 2 ms); the archives cost nothing until used.
-option(CFII_STATIC_DEPS "link libyaml, nettle, KLU and LAPACK from their static archives when present" ON)
+# Static archives where they are known to link. Each shared library costs
+# start-up time in the dynamic linker, and start-up is a large part of a
+# 20 ms run (OpenBLAS alone adds about 2 ms); the archives cost nothing until
+# used. Each group of archives is taken only when a program links with it
+# (an archive does not say what it needs: Debian 13's SuiteSparse archives
+# need OpenMP, for one); otherwise the shared libraries.
+option(CFII_STATIC_DEPS "link libyaml, nettle, KLU and LAPACK from their static archives when they link" ON)
+include(CheckCSourceCompiles)
+# cfii_links(VAR SYMBOLS LIBS...): whether a C program that calls each of
+# SYMBOLS links with LIBS (cached in VAR).
+function(cfii_links var symbols)
+  set(decl "")
+  set(body "")
+  foreach(f ${symbols})
+    string(APPEND decl "char ${f}(void);\n")
+    string(APPEND body "  r += ${f}();\n")
+  endforeach()
+  set(CMAKE_REQUIRED_LIBRARIES ${ARGN})
+  set(CMAKE_REQUIRED_QUIET ON)
+  check_c_source_compiles("${decl}int main(void)\n{\n  int r = 0;\n${body}  return r;\n}\n" ${var})
+endfunction()
+
+# libyaml and nettle: their pkg-config modules, or the archives.
 set(CFII_DEPS PkgConfig::YAML PkgConfig::NETTLE)
 if(CFII_STATIC_DEPS)
-  find_library(CFII_YAML_A NAMES libyaml.a)
-  find_library(CFII_NETTLE_A NAMES libnettle.a)
+  find_library(CFII_YAML_A NAMES libyaml.a HINTS ${YAML_LIBRARY_DIRS})
+  find_library(CFII_NETTLE_A NAMES libnettle.a HINTS ${NETTLE_LIBRARY_DIRS})
   if(CFII_YAML_A AND CFII_NETTLE_A)
-    set(CFII_DEPS ${CFII_YAML_A} ${CFII_NETTLE_A})
-    include_directories(${YAML_INCLUDE_DIRS} ${NETTLE_INCLUDE_DIRS})
-  endif()
-  set(klu_a "")
-  foreach(l ${CFII_KLU_LIBS})
-    find_library(CFII_${l}_A NAMES lib${l}.a)
-    list(APPEND klu_a ${CFII_${l}_A})
-  endforeach()
-  if(NOT klu_a MATCHES "NOTFOUND")
-    set(CFII_KLU_LIBS ${klu_a})
-  endif()
-  # The reference LAPACK and BLAS (Debian's liblapack-dev and libblas-dev),
-  # not OpenBLAS, whose thread pool starts with the process: cfii's LAPACK
-  # matrices are a few rows, used at load time.
-  set(ref /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE})
-  if(EXISTS ${ref}/lapack/liblapack.a AND EXISTS ${ref}/blas/libblas.a)
-    set(LAPACK_FOUND TRUE)
-    # The Fortran runtime too, from gcc's own archives when it has them.
-    set(fortran_rt gfortran)
-    execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libgfortran.a
-                    OUTPUT_VARIABLE gf_a OUTPUT_STRIP_TRAILING_WHITESPACE)
-    execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libquadmath.a
-                    OUTPUT_VARIABLE qm_a OUTPUT_STRIP_TRAILING_WHITESPACE)
-    if(IS_ABSOLUTE "${gf_a}" AND IS_ABSOLUTE "${qm_a}")
-      set(fortran_rt ${gf_a} ${qm_a})
+    cfii_links(CFII_YAML_NETTLE_STATIC "yaml_parser_initialize;nettle_sha256_init"
+               ${CFII_YAML_A} ${CFII_NETTLE_A})
+    if(CFII_YAML_NETTLE_STATIC)
+      set(CFII_DEPS ${CFII_YAML_A} ${CFII_NETTLE_A})
+      include_directories(${YAML_INCLUDE_DIRS} ${NETTLE_INCLUDE_DIRS})
     endif()
-    set(LAPACK_LIBRARIES ${ref}/lapack/liblapack.a ${ref}/blas/libblas.a ${fortran_rt})
-    message(STATUS "LAPACK: the reference, static")
+  endif()
+endif()
+
+# KLU (SuiteSparse's sparse LU) on SUNDIALS' compressed-column matrix.
+# SuiteSparse 7 and later (Debian 13, spack, conda-forge) ship CMake
+# packages whose targets carry their own dependencies; SuiteSparse 5
+# (Debian 12) ships neither those nor pkg-config files, so its five
+# libraries are found by name.
+set(CFII_KLU "")
+if(TARGET SUNDIALS::sunmatrixsparse)
+  find_package(KLU CONFIG QUIET)
+  if(KLU_FOUND AND TARGET SuiteSparse::KLU)
+    set(klu_shared SuiteSparse::KLU)
+    set(klu_static "")
+    if(TARGET SuiteSparse::KLU_static)
+      set(klu_static SuiteSparse::KLU_static)
+    endif()
+    set(klu_from "SuiteSparse's CMake package (KLU ${KLU_VERSION})")
+  else()
+    find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse)
+    set(klu_shared "")
+    set(klu_static "")
+    foreach(l klu amd colamd btf suitesparseconfig)
+      find_library(CFII_${l}_SO NAMES ${l})
+      find_library(CFII_${l}_A NAMES lib${l}.a)
+      list(APPEND klu_shared ${CFII_${l}_SO})
+      list(APPEND klu_static ${CFII_${l}_A})
+    endforeach()
+    if(NOT KLU_INCLUDE_DIR OR klu_shared MATCHES "NOTFOUND")
+      set(klu_shared "")
+    endif()
+    if(NOT KLU_INCLUDE_DIR OR klu_static MATCHES "NOTFOUND")
+      set(klu_static "")
+    endif()
+    set(klu_from "${KLU_INCLUDE_DIR}")
+  endif()
+  if(CFII_STATIC_DEPS AND klu_static)
+    cfii_links(CFII_KLU_STATIC_LINKS "klu_l_defaults;klu_l_analyze" ${klu_static} m)
+    if(CFII_KLU_STATIC_LINKS)
+      set(CFII_KLU ${klu_static})
+    endif()
+  endif()
+  if(NOT CFII_KLU AND klu_shared)
+    cfii_links(CFII_KLU_SHARED_LINKS "klu_l_defaults;klu_l_analyze" ${klu_shared} m)
+    if(CFII_KLU_SHARED_LINKS)
+      set(CFII_KLU ${klu_shared})
+    endif()
+  endif()
+endif()
+if(CFII_KLU)
+  message(STATUS "KLU from ${klu_from}: ${CFII_KLU}")
+else()
+  message(WARNING "no KLU that links (Debian: libsuitesparse-dev; elsewhere -DKLU_DIR= or "
+                  "CMAKE_PREFIX_PATH at SuiteSparse): only dense linear solvers")
+endif()
+
+# LAPACK: the reference LAPACK and BLAS (Debian's liblapack-dev and
+# libblas-dev), not OpenBLAS, whose thread pool starts with the process:
+# cfii's LAPACK matrices are a few rows, used at load time. Their archives
+# with gfortran's runtime from gcc's own archives when that links, else
+# whatever FindLAPACK finds (-DBLA_VENDOR= chooses).
+if(CFII_STATIC_DEPS)
+  set(ref /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE})
+  execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libgfortran.a
+                  OUTPUT_VARIABLE gf_a OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libquadmath.a
+                  OUTPUT_VARIABLE qm_a OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(EXISTS ${ref}/lapack/liblapack.a AND EXISTS ${ref}/blas/libblas.a AND IS_ABSOLUTE "${gf_a}"
+     AND IS_ABSOLUTE "${qm_a}")
+    set(lapack_a ${ref}/lapack/liblapack.a ${ref}/blas/libblas.a ${gf_a} ${qm_a} m)
+    cfii_links(CFII_LAPACK_STATIC "dgetrf_;dgetrs_" ${lapack_a})
+    if(CFII_LAPACK_STATIC)
+      set(LAPACK_FOUND TRUE)
+      set(LAPACK_LIBRARIES ${lapack_a})
+      message(STATUS "LAPACK: the reference, static")
+    endif()
   endif()
 endif()
 if(NOT LAPACK_FOUND)
@@ -93,16 +171,19 @@ add_library(cfii_core STATIC
   src/sparsity.c src/closedloop.c src/integrator.c src/output.c src/run.c src/sweep.c src/batch.c src/cli.c
   src/numfmt.cc)
 target_include_directories(cfii_core PUBLIC include)
-if(CFII_KLU)
+if(CFII_KLU AND KLU_INCLUDE_DIR)
   target_include_directories(cfii_core PRIVATE ${KLU_INCLUDE_DIR})
 endif()
 target_compile_options(cfii_core PRIVATE -Wall -Wextra -Werror)
 set_source_files_properties(src/numfmt.cc PROPERTIES COMPILE_OPTIONS "-std=c++17")
-target_compile_definitions(cfii_core PRIVATE CFII_VERSION="${PROJECT_VERSION}"
-                           $<$<BOOL:${CFII_KLU}>:CFII_HAVE_KLU>)
+if(CFII_KLU)
+  set(CFII_KLU_SUNDIALS SUNDIALS::sunmatrixsparse)
+  target_compile_definitions(cfii_core PRIVATE CFII_HAVE_KLU)
+endif()
+target_compile_definitions(cfii_core PRIVATE CFII_VERSION="${PROJECT_VERSION}")
 target_link_libraries(cfii_core
   PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
-         ${CFII_KLU} ${CFII_KLU_LIBS} muparser::muparser Threads::Threads ${CFII_DEPS} ${LAPACK_LIBRARIES} m)
+         ${CFII_KLU_SUNDIALS} ${CFII_KLU} muparser::muparser Threads::Threads ${CFII_DEPS} ${LAPACK_LIBRARIES} m)
 
 # libFuzzer targets (scripts/fuzz.sh configures this with clang).
 option(CFII_FUZZ "build the libFuzzer targets in fuzz/ (needs clang)" OFF)
@@ -140,25 +221,63 @@ set(CFII_EXE_STATIC OFF)
 get_target_property(CFII_CVODE_LINK SUNDIALS::cvode INTERFACE_LINK_LIBRARIES)
 if(CFII_STATIC_EXE AND CFII_STATIC_DEPS AND CFII_MUPARSER_TYPE STREQUAL "STATIC_LIBRARY"
    AND CFII_CVODE_LINK MATCHES "_static" AND NOT CFII_SANITIZE AND NOT CFII_FUZZ)
+  # Every library an archive (imported targets by their type), and a
+  # program that calls into each of them links with -static.
   set(archives TRUE)
-  foreach(l ${CFII_DEPS} ${CFII_KLU_LIBS} ${LAPACK_LIBRARIES})
-    if(NOT l MATCHES "\\.a$")
+  foreach(l ${CFII_DEPS} ${CFII_KLU} ${LAPACK_LIBRARIES})
+    if(TARGET ${l})
+      get_target_property(type ${l} TYPE)
+      if(NOT type STREQUAL "STATIC_LIBRARY")
+        set(archives FALSE)
+      endif()
+    elseif(NOT l MATCHES "\\.a$" AND NOT l STREQUAL "m")
       set(archives FALSE)
     endif()
   endforeach()
-  include(CheckCSourceCompiles)
-  set(CMAKE_REQUIRED_LINK_OPTIONS -static)
-  set(CMAKE_REQUIRED_LIBRARIES m Threads::Threads)
-  check_c_source_compiles("#include <math.h>\nint main(int c, char **v) { (void)v; return (int)tanh(c); }"
-                          CFII_CAN_LINK_STATIC)
-  unset(CMAKE_REQUIRED_LINK_OPTIONS)
-  unset(CMAKE_REQUIRED_LIBRARIES)
-  if(archives AND CFII_CAN_LINK_STATIC)
-    set(CFII_EXE_STATIC ON)
-    target_link_options(cfii PRIVATE -static)
+  if(archives)
+    set(syms "yaml_parser_initialize;nettle_sha256_init;dgetrf_;CVodeCreate;mupCreate")
+    if(CFII_KLU)
+      list(APPEND syms klu_l_defaults)
+    endif()
+    set(CMAKE_REQUIRED_LINK_OPTIONS -static)
+    cfii_links(CFII_CAN_LINK_STATIC "${syms}" SUNDIALS::cvode ${CFII_KLU} muparser::muparser
+               Threads::Threads ${CFII_DEPS} ${LAPACK_LIBRARIES} stdc++ m)
+    unset(CMAKE_REQUIRED_LINK_OPTIONS)
+    if(CFII_CAN_LINK_STATIC)
+      set(CFII_EXE_STATIC ON)
+      target_link_options(cfii PRIVATE -static)
+    endif()
   endif()
 endif()
 message(STATUS "cfii program linked statically: ${CFII_EXE_STATIC}")
+
+# Installed like a native tool: cmake --install build --prefix PREFIX puts
+# the program in PREFIX/bin, its man page in PREFIX/share/man/man1, the
+# paper's scenarios in PREFIX/share/cfii/scenarios, the user scripts in
+# PREFIX/share/cfii/scripts and share/cfii/slurm, and wrappers that run them
+# from any folder in PREFIX/bin (cfii-plot, cfii-check-bounds,
+# cfii-slurm-submit). The wrappers find the data folder relative to
+# themselves, so the tree can be moved.
+include(GNUInstallDirs)
+install(TARGETS cfii RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES docs/cfii.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES scenarios/example1.yaml scenarios/example1_nussbaum.yaml scenarios/example2_usv.yaml
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scenarios)
+install(PROGRAMS scripts/plot.py scripts/check_bounds.py DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
+install(FILES scripts/cfiiplot.py scripts/requirements.txt DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
+install(PROGRAMS scripts/slurm/submit.sh scripts/slurm/sweep.sbatch
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/slurm)
+file(RELATIVE_PATH WRAPPER_REL /p/${CMAKE_INSTALL_BINDIR} /p/${CMAKE_INSTALL_DATADIR})
+foreach(w "cfii-plot|scripts/plot.py|\"\${CFII_PYTHON:-python3}\""
+          "cfii-check-bounds|scripts/check_bounds.py|\"\${CFII_PYTHON:-python3}\""
+          "cfii-slurm-submit|slurm/submit.sh|bash")
+  string(REPLACE "|" ";" w "${w}")
+  list(GET w 0 WRAPPER_NAME)
+  list(GET w 1 WRAPPER_WHAT)
+  list(GET w 2 WRAPPER_INTERP)
+  configure_file(cmake/wrapper.sh.in wrappers/${WRAPPER_NAME} @ONLY)
+  install(PROGRAMS ${PROJECT_BINARY_DIR}/wrappers/${WRAPPER_NAME} DESTINATION ${CMAKE_INSTALL_BINDIR})
+endforeach()
 
 include(CTest)
 if(BUILD_TESTING)

@@ -1,37 +1,88 @@
 #!/usr/bin/env bash
-# Installs what cfii needs to build and test on Debian 12, if it is missing:
-# compiler, CMake, SUNDIALS (CVODE), libyaml, muparser, LAPACK, SuiteSparse
-# (KLU), nettle, Check, Python 3 with venv, and the plot scripts' packages in
-# .venv. Needs root (or sudo) only when a Debian package is missing.
+# Installs what cfii needs to build and test on Debian 12 or 13, if it is
+# missing: compiler, CMake, SUNDIALS (CVODE), libyaml, muparser, LAPACK,
+# SuiteSparse (KLU), nettle, Check, Python 3 with venv, valgrind and man-db
+# (tests), and the plot scripts' packages in .venv. Needs root (or sudo
+# without a password) only when a Debian package is missing; without either,
+# or on another system, it says what is missing and how to point the build at
+# existing libraries, and exits 1. CFII_NO_APT=1 skips the packages.
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config libsundials-dev libyaml-dev libmuparser-dev
-      liblapack-dev libblas-dev libsuitesparse-dev nettle-dev check python3 python3-venv valgrind)
-missing=()
-for p in "${pkgs[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -eq 0 ]; then
-    echo "cfii: all build dependencies are installed"
+      liblapack-dev libblas-dev libsuitesparse-dev nettle-dev check python3 python3-venv valgrind
+      man-db)
+top=$(cd "$(dirname "$0")/.." && pwd)
+
+# help_without_root MISSING...: what to do where apt-get cannot be run.
+help_without_root() {
+    cat >&2 <<MSG
+cfii: without root: either ask for these packages to be installed
+  (apt-get install $*), or point the build at libraries you have and skip
+  this step with CFII_NO_APT=1:
+    - SUNDIALS 6.x or 7.x (CVODE): a cluster module or spack
+      (-DSUNDIALS_DIR=PREFIX/lib/cmake/sundials), or scripts/build-deps.sh,
+      which builds CVODE and muparser into .deps/ as an ordinary user;
+    - muparser: -Dmuparser_DIR=PREFIX/lib/cmake/muparser, or .deps/ as above;
+    - libyaml and nettle: found by pkg-config (PKG_CONFIG_PATH);
+    - KLU (SuiteSparse, optional): CMAKE_PREFIX_PATH or -DKLU_DIR=;
+    - LAPACK and BLAS: -DBLA_VENDOR= or CMAKE_PREFIX_PATH;
+    - Check (the tests only): pkg-config, or -DBUILD_TESTING=OFF.
+  For example:
+    CFII_NO_APT=1 scripts/build-deps.sh
+    cmake -S . -B build -DSUNDIALS_DIR=\$HOME/spack/opt/.../lib/cmake/sundials
+    cmake --build build && (cd build && ctest -L quick)
+  (README.md, "Building elsewhere").
+MSG
+}
+
+if [ "${CFII_NO_APT:-0}" = 1 ]; then
+    echo "cfii: CFII_NO_APT=1: no Debian packages checked or installed"
+elif ! command -v dpkg-query >/dev/null || ! command -v apt-get >/dev/null; then
+    echo "cfii: this is not a Debian system (no dpkg-query or apt-get): install the equivalents" \
+        "of ${pkgs[*]} with this system's package manager, or build them as below" >&2
+    help_without_root "${pkgs[@]}"
+    exit 1
 else
-    echo "cfii: installing ${missing[*]}"
-    sudo=""
-    [ "$(id -u)" = 0 ] || sudo=sudo
-    export DEBIAN_FRONTEND=noninteractive
-    $sudo apt-get update -qq
-    $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-    echo "cfii: dependencies installed"
+    missing=()
+    for p in "${pkgs[@]}"; do
+        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+    done
+    if [ ${#missing[@]} -eq 0 ]; then
+        echo "cfii: all build dependencies are installed"
+    else
+        sudo=()
+        if [ "$(id -u)" != 0 ]; then
+            if command -v sudo >/dev/null && sudo -n true 2>/dev/null; then
+                sudo=(sudo -n)
+            else
+                echo "cfii: missing Debian packages: ${missing[*]}; installing them needs root" \
+                    "(or sudo without a password), and this is user $(id -un)" >&2
+                help_without_root "${missing[@]}"
+                exit 1
+            fi
+        fi
+        echo "cfii: installing ${missing[*]}"
+        export DEBIAN_FRONTEND=noninteractive
+        "${sudo[@]}" apt-get update -qq
+        "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+        echo "cfii: dependencies installed"
+    fi
 fi
 
 # The plot scripts' Python packages, pinned in scripts/requirements.txt, in
 # .venv at the top of the checkout (made again when the requirements change).
-top=$(cd "$(dirname "$0")/.." && pwd)
 req="$top/scripts/requirements.txt"
 stamp="$top/.venv/requirements.sha256"
 want=$(sha256sum "$req" | cut -d' ' -f1)
 if [ ! -x "$top/.venv/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
     echo "cfii: installing the plot scripts' packages into .venv"
     rm -rf "$top/.venv"
-    /usr/bin/python3 -m venv "$top/.venv"
-    "$top/.venv/bin/pip" install -q --disable-pip-version-check -r "$req"
-    echo "$want" >"$stamp"
+    if python3 -m venv "$top/.venv" &&
+        "$top/.venv/bin/pip" install -q --disable-pip-version-check -r "$req"; then
+        echo "$want" >"$stamp"
+    else
+        # Not needed to build: the plot scripts and their test need it.
+        rm -rf "$top/.venv"
+        echo "cfii: could not make .venv with the plot scripts' packages (python3 -m venv, pip):" \
+            "the plots test will fail, the rest works" >&2
+    fi
 fi

@@ -50,17 +50,11 @@
 #include <sundials/sundials_nonlinearsolver.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
+
+#include "sundials_compat.h"
 #ifdef CFII_HAVE_KLU
 #include <klu.h>
 #include <sunmatrix/sunmatrix_sparse.h>
-#endif
-
-#if SUNDIALS_VERSION_MAJOR >= 7
-#define CFII_COMM_NULL SUN_COMM_NULL
-#define CFII_CSC SUN_CSC_MAT
-#else
-#define CFII_COMM_NULL NULL
-#define CFII_CSC CSC_MAT
 #endif
 
 typedef struct ud {
@@ -215,25 +209,13 @@ static int ewt_fn(N_Vector y, N_Vector ewt, void *data)
     return 0;
 }
 
-#if SUNDIALS_VERSION_MAJOR >= 7
-static void err_fn(int line, const char *func, const char *file, const char *msg, SUNErrCode code,
-                   void *data, SUNContext ctx)
+/* CVODE's error messages, kept for the caller (warnings are off). */
+static void err_fn(CFII_ERR_HANDLER_ARGS)
 {
-    (void)line;
-    (void)file;
-    (void)code;
-    (void)ctx;
-    ud *u = data;
-    snprintf(u->errbuf, sizeof u->errbuf, "%s: %s", func, msg);
-}
-#else
-static void err_fn(int code, const char *module, const char *func, char *msg, void *data)
-{
-    (void)module;
+    CFII_ERR_HANDLER_UNUSED;
     ud *u = data;
     if (code < 0) snprintf(u->errbuf, sizeof u->errbuf, "%s: %s", func, msg);
 }
-#endif
 
 /* ------------------------------------------- the projected Newton solver */
 
@@ -263,7 +245,7 @@ static int pn_initialize(SUNNonlinearSolver nls)
     PN(nls)->niters = 0;
     PN(nls)->nconvfails = 0;
     PN(nls)->jcur = SUNFALSE;
-    return SUN_NLS_SUCCESS;
+    return CFII_NLS_SUCCESS;
 }
 
 /* Actuator row j of the BDF system at one Newton iterate: a = rl1 zn1_v,
@@ -476,7 +458,7 @@ static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector
     p->nconvfails = 0;
     for (;;) {
         rv = p->sys(ycor, p->delta, mem);
-        if (rv != SUN_NLS_SUCCESS) break;
+        if (rv != CFII_NLS_SUCCESS) break;
         if (p->u->afrow) cl_rows_save(p->u->m);
         if (call_lsetup) {
             /* The setup's own time is the Newton matrix and its factors;
@@ -484,7 +466,7 @@ static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector
             double t0 = clock_start(p->u), tj = p->u->t_jac;
             rv = p->lsetup(jbad, &p->jcur, mem);
             clock_add(p->u, t0 + (p->u->t_jac - tj), &p->u->t_setup);
-            if (rv != SUN_NLS_SUCCESS) break;
+            if (rv != CFII_NLS_SUCCESS) break;
         }
         p->curiter = 0;
         for (;;) {
@@ -493,7 +475,7 @@ static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector
             double t0 = clock_start(p->u);
             rv = p->lsolve(p->delta, mem);
             clock_add(p->u, t0, &p->u->t_solve);
-            if (rv != SUN_NLS_SUCCESS) break;
+            if (rv != CFII_NLS_SUCCESS) break;
             N_VLinearSum(1.0, ycor, 1.0, p->delta, ycor);
             t0 = clock_start(p->u);
             int prc = project(p, ycor, mem);
@@ -503,9 +485,9 @@ static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector
                 break;
             }
             rv = p->ctest(nls, ycor, p->delta, tol, w, p->ctest_data);
-            if (rv == SUN_NLS_SUCCESS) {
+            if (rv == CFII_NLS_SUCCESS) {
                 p->jcur = SUNFALSE;
-                return SUN_NLS_SUCCESS;
+                return CFII_NLS_SUCCESS;
             }
             if (rv != SUN_NLS_CONTINUE) break;
             if (++p->curiter >= p->maxiters) {
@@ -513,7 +495,7 @@ static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector
                 break;
             }
             rv = p->sys(ycor, p->delta, mem);
-            if (rv != SUN_NLS_SUCCESS) break;
+            if (rv != CFII_NLS_SUCCESS) break;
             if (p->u->afrow) cl_rows_save(p->u->m);
         }
         if (rv > 0 && !p->jcur && p->lsetup) {
@@ -531,64 +513,64 @@ static int pn_solve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector
 
 static int pn_free(SUNNonlinearSolver nls)
 {
-    if (!nls) return SUN_NLS_SUCCESS;
+    if (!nls) return CFII_NLS_SUCCESS;
     if (nls->content) {
         if (PN(nls)->delta) N_VDestroy(PN(nls)->delta);
         free(nls->content);
         nls->content = NULL;
     }
     SUNNonlinSolFreeEmpty(nls);
-    return SUN_NLS_SUCCESS;
+    return CFII_NLS_SUCCESS;
 }
 
 static int pn_setsys(SUNNonlinearSolver nls, SUNNonlinSolSysFn f)
 {
     PN(nls)->sys = f;
-    return SUN_NLS_SUCCESS;
+    return CFII_NLS_SUCCESS;
 }
 
 static int pn_setlsetup(SUNNonlinearSolver nls, SUNNonlinSolLSetupFn f)
 {
     PN(nls)->lsetup = f;
-    return SUN_NLS_SUCCESS;
+    return CFII_NLS_SUCCESS;
 }
 
 static int pn_setlsolve(SUNNonlinearSolver nls, SUNNonlinSolLSolveFn f)
 {
     PN(nls)->lsolve = f;
-    return SUN_NLS_SUCCESS;
+    return CFII_NLS_SUCCESS;
 }
 
 static int pn_setctest(SUNNonlinearSolver nls, SUNNonlinSolConvTestFn f, void *data)
 {
     PN(nls)->ctest = f;
     PN(nls)->ctest_data = data;
-    return SUN_NLS_SUCCESS;
+    return CFII_NLS_SUCCESS;
 }
 
 static int pn_setmaxiters(SUNNonlinearSolver nls, int maxiters)
 {
-    if (maxiters < 1) return SUN_NLS_ILL_INPUT;
+    if (maxiters < 1) return CFII_NLS_ILL_INPUT;
     PN(nls)->maxiters = maxiters;
-    return SUN_NLS_SUCCESS;
+    return CFII_NLS_SUCCESS;
 }
 
 static int pn_getnumiters(SUNNonlinearSolver nls, long *n)
 {
     *n = PN(nls)->niters;
-    return SUN_NLS_SUCCESS;
+    return CFII_NLS_SUCCESS;
 }
 
 static int pn_getcuriter(SUNNonlinearSolver nls, int *iter)
 {
     *iter = PN(nls)->curiter;
-    return SUN_NLS_SUCCESS;
+    return CFII_NLS_SUCCESS;
 }
 
 static int pn_getnumconvfails(SUNNonlinearSolver nls, long *n)
 {
     *n = PN(nls)->nconvfails;
-    return SUN_NLS_SUCCESS;
+    return CFII_NLS_SUCCESS;
 }
 
 static SUNNonlinearSolver pn_new(N_Vector y, ud *u, SUNContext ctx)
@@ -635,7 +617,7 @@ static SUNLinearSolver_ID direct_getid(SUNLinearSolver ls)
 static int direct_initialize(SUNLinearSolver ls)
 {
     (void)ls;
-    return SUNLS_SUCCESS;
+    return CFII_LS_SUCCESS;
 }
 
 /* The last flag of a direct solver, whose content starts with it. */
@@ -675,7 +657,7 @@ static int lap_setup(SUNLinearSolver ls, SUNMatrix A)
     lapls *l = LAP(ls);
     int info = la_lu_factor(SUNDenseMatrix_Data(A), l->n, l->piv);
     l->lastflag = info;
-    return info > 0 ? SUNLS_LUFACT_FAIL : info < 0 ? SUNLS_PACKAGE_FAIL_UNREC : SUNLS_SUCCESS;
+    return info > 0 ? SUNLS_LUFACT_FAIL : info < 0 ? CFII_LS_FAIL_UNREC : CFII_LS_SUCCESS;
 }
 
 static int lap_solve(SUNLinearSolver ls, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype tol)
@@ -685,19 +667,19 @@ static int lap_solve(SUNLinearSolver ls, SUNMatrix A, N_Vector x, N_Vector b, su
     N_VScale(1.0, b, x);
     int info = la_lu_solve(SUNDenseMatrix_Data(A), l->n, l->piv, N_VGetArrayPointer(x));
     l->lastflag = info;
-    return info ? SUNLS_PACKAGE_FAIL_UNREC : SUNLS_SUCCESS;
+    return info ? CFII_LS_FAIL_UNREC : CFII_LS_SUCCESS;
 }
 
 static int lap_free(SUNLinearSolver ls)
 {
-    if (!ls) return SUNLS_SUCCESS;
+    if (!ls) return CFII_LS_SUCCESS;
     if (ls->content) {
         free(LAP(ls)->piv);
         free(ls->content);
         ls->content = NULL;
     }
     SUNLinSolFreeEmpty(ls);
-    return SUNLS_SUCCESS;
+    return CFII_LS_SUCCESS;
 }
 
 static SUNLinearSolver lap_new(int n, SUNContext ctx)
@@ -748,7 +730,7 @@ static int split_setup(SUNLinearSolver ls, SUNMatrix A)
     sunindextype f = SUNDlsMat_denseGETRF(p->cr, nr, nr, p->piv);
     if (!f && (f = SUNDlsMat_denseGETRF(p->cs, ns, ns, p->piv + nr))) f += nr;
     p->lastflag = (long)f;
-    return f ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
+    return f ? SUNLS_LUFACT_FAIL : CFII_LS_SUCCESS;
 }
 
 static int split_solve(SUNLinearSolver ls, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype tol)
@@ -769,12 +751,12 @@ static int split_solve(SUNLinearSolver ls, SUNMatrix A, N_Vector x, N_Vector b, 
     for (sunindextype q = 0; q < n; q++)
         out[p->iperm[q]] = w[q];
     p->lastflag = 0;
-    return SUNLS_SUCCESS;
+    return CFII_LS_SUCCESS;
 }
 
 static int split_free(SUNLinearSolver ls)
 {
-    if (!ls) return SUNLS_SUCCESS;
+    if (!ls) return CFII_LS_SUCCESS;
     splitls *p = ls->content;
     if (p) {
         free(p->iperm);
@@ -786,7 +768,7 @@ static int split_free(SUNLinearSolver ls)
         ls->content = NULL;
     }
     SUNLinSolFreeEmpty(ls);
-    return SUNLS_SUCCESS;
+    return CFII_LS_SUCCESS;
 }
 
 /* The rows of the pattern (ny x ny, compressed columns, nnz = colptr[ny]
@@ -981,33 +963,48 @@ out:
  * go with the sliding layer, and the pivots of an earlier factorisation
  * (what SUNDIALS' own KLU module keeps, with klu_refactor) can be useless
  * for it. */
+/* KLU's int or its SuiteSparse_long interface, whichever matches
+ * sunindextype: SUNDIALS' index size is a build option (64 bits by default,
+ * 32 in Debian 13's libsundials). */
+#ifdef SUNDIALS_INT32_T
+typedef int klu_idx;
+typedef klu_common klu_cmn;
+typedef klu_symbolic klu_sym;
+typedef klu_numeric klu_num;
+#define KLU(name) klu_##name
+#else
+typedef SuiteSparse_long klu_idx;
+typedef klu_l_common klu_cmn;
+typedef klu_l_symbolic klu_sym;
+typedef klu_l_numeric klu_num;
+#define KLU(name) klu_l_##name
+#endif
+_Static_assert(sizeof(sunindextype) == sizeof(klu_idx), "KLU and SUNDIALS indices");
+
 typedef struct kluls {
     long lastflag; /* first: direct_lastflag reads it */
-    klu_l_common common;
-    klu_l_symbolic *sym;
-    klu_l_numeric *num;
+    klu_cmn common;
+    klu_sym *sym;
+    klu_num *num;
 } kluls;
-
-_Static_assert(sizeof(sunindextype) == sizeof(SuiteSparse_long), "KLU and SUNDIALS indices");
 
 #define KLS(ls) ((kluls *)(ls)->content)
 
 static int klu_setup(SUNLinearSolver ls, SUNMatrix A)
 {
     kluls *k = KLS(ls);
-    SuiteSparse_long n = (SuiteSparse_long)SUNSparseMatrix_NP(A);
-    SuiteSparse_long *Ap = (SuiteSparse_long *)SUNSparseMatrix_IndexPointers(A);
-    SuiteSparse_long *Ai = (SuiteSparse_long *)SUNSparseMatrix_IndexValues(A);
-    if (!k->sym && !(k->sym = klu_l_analyze(n, Ap, Ai, &k->common))) {
+    klu_idx n = (klu_idx)SUNSparseMatrix_NP(A);
+    klu_idx *Ap = (klu_idx *)SUNSparseMatrix_IndexPointers(A);
+    klu_idx *Ai = (klu_idx *)SUNSparseMatrix_IndexValues(A);
+    if (!k->sym && !(k->sym = KLU(analyze)(n, Ap, Ai, &k->common))) {
         k->lastflag = k->common.status;
-        return SUNLS_PACKAGE_FAIL_UNREC;
+        return CFII_LS_FAIL_UNREC;
     }
-    if (k->num) klu_l_free_numeric(&k->num, &k->common);
-    k->num = klu_l_factor(Ap, Ai, SUNSparseMatrix_Data(A), k->sym, &k->common);
+    if (k->num) KLU(free_numeric)(&k->num, &k->common);
+    k->num = KLU(factor)(Ap, Ai, SUNSparseMatrix_Data(A), k->sym, &k->common);
     k->lastflag = k->common.status;
-    if (!k->num)
-        return k->common.status == KLU_SINGULAR ? SUNLS_LUFACT_FAIL : SUNLS_PACKAGE_FAIL_UNREC;
-    return SUNLS_SUCCESS;
+    if (!k->num) return k->common.status == KLU_SINGULAR ? SUNLS_LUFACT_FAIL : CFII_LS_FAIL_UNREC;
+    return CFII_LS_SUCCESS;
 }
 
 static int klu_solve_fn(SUNLinearSolver ls, SUNMatrix A, N_Vector x, N_Vector b, sunrealtype tol)
@@ -1016,24 +1013,24 @@ static int klu_solve_fn(SUNLinearSolver ls, SUNMatrix A, N_Vector x, N_Vector b,
     (void)tol;
     kluls *k = KLS(ls);
     N_VScale(1.0, b, x);
-    SuiteSparse_long n = (SuiteSparse_long)N_VGetLength(x);
-    int ok = (int)klu_l_solve(k->sym, k->num, n, 1, N_VGetArrayPointer(x), &k->common);
+    klu_idx n = (klu_idx)N_VGetLength(x);
+    int ok = (int)KLU(solve)(k->sym, k->num, n, 1, N_VGetArrayPointer(x), &k->common);
     k->lastflag = k->common.status;
-    return ok ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_UNREC;
+    return ok ? CFII_LS_SUCCESS : CFII_LS_FAIL_UNREC;
 }
 
 static int klu_free_fn(SUNLinearSolver ls)
 {
-    if (!ls) return SUNLS_SUCCESS;
+    if (!ls) return CFII_LS_SUCCESS;
     kluls *k = ls->content;
     if (k) {
-        if (k->num) klu_l_free_numeric(&k->num, &k->common);
-        if (k->sym) klu_l_free_symbolic(&k->sym, &k->common);
+        if (k->num) KLU(free_numeric)(&k->num, &k->common);
+        if (k->sym) KLU(free_symbolic)(&k->sym, &k->common);
         free(k);
         ls->content = NULL;
     }
     SUNLinSolFreeEmpty(ls);
-    return SUNLS_SUCCESS;
+    return CFII_LS_SUCCESS;
 }
 
 static SUNLinearSolver klu_new(SUNContext ctx)
@@ -1046,7 +1043,7 @@ static SUNLinearSolver klu_new(SUNContext ctx)
         klu_free_fn(ls);
         return NULL;
     }
-    klu_l_defaults(&k->common);
+    KLU(defaults)(&k->common);
     direct_ops(ls, klu_setup, klu_solve_fn, klu_free_fn);
     return ls;
 }
@@ -1163,13 +1160,10 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
 
     if (!(cv = CVodeCreate(CV_BDF, ctx))) goto out;
     u.cvode = cv;
-#if SUNDIALS_VERSION_MAJOR >= 7
-    SUNContext_ClearErrHandlers(ctx);
-    SUNContext_PushErrHandler(ctx, err_fn, &u);
-#else
-    CK(CVodeSetErrHandlerFn(cv, err_fn, &u));
-#endif
+    CK(cfii_set_err_handler(ctx, cv, err_fn, &u));
     CK(CVodeInit(cv, rhs_fn, s->t0, y));
+    /* No warnings (h below roundoff): SUNDIALS 7 would print them. */
+    CK(CVodeSetMaxHnilWarns(cv, -1));
     CK(CVodeSetUserData(cv, &u));
     rc = CFII_ENOMEM;
     const size_t ns = cl_nsub(m);

@@ -9,21 +9,16 @@ foreach(t expr numfmt controller scenario closedloop example1 paper sweep)
   add_executable(check_${t} check_${t}.c)
   target_compile_options(check_${t} PRIVATE -Wall -Wextra -Werror)
   target_link_libraries(check_${t} PRIVATE cfii_testsupport)
+  # No time limit (below): the suites run without forking (support.c).
   add_test(NAME ${t} COMMAND check_${t})
-  # No time limit: the suites run without forking (support.c).
-  set_tests_properties(${t} PROPERTIES TIMEOUT 0)
 endforeach()
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli PROPERTIES TIMEOUT 0)
 add_test(NAME bounds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bounds.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
-set_tests_properties(bounds plots PROPERTIES TIMEOUT 0)
 add_test(NAME chain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/chain.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME sweep_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
-set_tests_properties(sweep_cli PROPERTIES TIMEOUT 0)
 add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
-set_tests_properties(slurm PROPERTIES TIMEOUT 0)
 # valgrind's memcheck replaces malloc only in a dynamically linked program,
 # and LD_PRELOAD (tests/nomem.sh) needs one too: when cfii is linked
 # statically (CMakeLists.txt), those tests run its twin, the same main.c on
@@ -37,10 +32,8 @@ else()
   set(cfii_dyn $<TARGET_FILE:cfii>)
 endif()
 add_test(NAME valgrind COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/valgrind.sh ${cfii_dyn} ${PROJECT_SOURCE_DIR})
-set_tests_properties(valgrind PROPERTIES TIMEOUT 0)
 add_test(NAME huge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/huge.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME values COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/values.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
-set_tests_properties(huge values PROPERTIES TIMEOUT 0)
 # Out of memory in the CSV writer's thread, by a preloaded shim; not under
 # the sanitizers, whose runtimes must come first and own malloc.
 if(NOT CFII_SANITIZE)
@@ -50,3 +43,25 @@ if(NOT CFII_SANITIZE)
   add_test(NAME nomem COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/nomem.sh ${cfii_dyn}
            $<TARGET_FILE:failthread> ${PROJECT_SOURCE_DIR})
 endif()
+
+# The same scenarios under the other SUNDIALS major version: CFII_COMPARE_WITH
+# names a cfii built against it (scripts/test.sh sets it).
+set(CFII_COMPARE_WITH "" CACHE FILEPATH "a cfii built with the other SUNDIALS major version, for the sundials_agree test")
+if(CFII_COMPARE_WITH)
+  add_test(NAME sundials_agree COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sundials-agree.sh
+           $<TARGET_FILE:cfii> ${CFII_COMPARE_WITH} ${PROJECT_SOURCE_DIR})
+endif()
+
+# cmake --install into a temporary prefix, and the installed program, man
+# page, scenarios and scripts used from another folder.
+add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJECT_BINARY_DIR}
+         ${PROJECT_SOURCE_DIR})
+
+# The quick subset (ctest -L quick): the unit and simulation suites and the
+# command line, no valgrind, SLURM, plots or large runs; what CI runs as an
+# ordinary user.
+set_tests_properties(expr numfmt controller scenario closedloop example1 paper sweep cli bounds
+                     sweep_cli install PROPERTIES LABELS quick)
+# No time limit on any test (ctest's default is 1500 s).
+get_property(all DIRECTORY PROPERTY TESTS)
+set_tests_properties(${all} PROPERTIES TIMEOUT 0)

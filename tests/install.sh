@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# cmake --install into a temporary prefix, then the installed tree used as a
+# user would, from a folder that is neither the source nor the build: the
+# program runs an installed scenario, `man cfii` shows the page, the
+# wrappers run the installed scripts (cfii-check-bounds on the run's CSV,
+# cfii-plot when matplotlib is there), and all of it still works after the
+# prefix is moved.
+#   tests/install.sh BUILD_DIR SOURCE_DIR
+set -u
+. "$(dirname "$0")/lib.sh"
+build=$(readlink -f "$1")
+start_test "" "$2"
+prefix="$dir/prefix"
+expect 0 "cmake --install" cmake --install "$build" --prefix "$prefix"
+for f in bin/cfii bin/cfii-plot bin/cfii-check-bounds bin/cfii-slurm-submit share/man/man1/cfii.1 \
+    share/cfii/scenarios/example1.yaml share/cfii/scenarios/example1_nussbaum.yaml \
+    share/cfii/scenarios/example2_usv.yaml share/cfii/scripts/plot.py share/cfii/scripts/cfiiplot.py \
+    share/cfii/scripts/check_bounds.py share/cfii/slurm/sweep.sbatch share/cfii/slurm/submit.sh; do
+    [ -f "$prefix/$f" ] && ok || bad "not installed: $f"
+done
+for f in bin/cfii bin/cfii-plot bin/cfii-check-bounds bin/cfii-slurm-submit share/cfii/slurm/submit.sh; do
+    [ -x "$prefix/$f" ] && ok || bad "not executable: $f"
+done
+
+# used_from PREFIX: the installed tree, from an empty folder.
+used_from() {
+    local p=$1 work
+    work=$(mktemp -d "$dir/work.XXXXXX")
+    cd "$work" || return
+    PATH="$p/bin:$PATH"
+    expect 0 "installed cfii --version" cfii --version
+    grep -q "^cfii .*(SUNDIALS [67]\.[0-9]*\.[0-9]*)" "$dir/out" && ok || bad "version: $(cat "$dir/out")"
+    expect 0 "installed cfii on an installed scenario" \
+        cfii run "$p/share/cfii/scenarios/example1.yaml" -q --summary example1.json
+    [ -s example1.csv ] && head -n 1 example1.csv | grep -q "^t,x11,x12" && ok ||
+        bad "no example1.csv in the current folder"
+    grep -q '"sundials_version"' example1.json && ok || bad "no summary"
+    expect 0 "cfii-check-bounds: Example 1's bound" \
+        cfii-check-bounds example1.csv --signal s1.e --after 10 --max-abs 0.02
+    grep -q "holds" "$dir/out" && ok || bad "check-bounds: $(cat "$dir/out" "$dir/err")"
+    expect 1 "cfii-check-bounds: a bound that breaks" \
+        cfii-check-bounds example1.csv --signal s1.e --after 10 --max-abs 0.001
+    expect 2 "cfii-slurm-submit without arguments" cfii-slurm-submit
+    grep -q "usage:" "$dir/err" && ok || bad "submit usage: $(cat "$dir/err")"
+    if command -v man >/dev/null; then
+        MANPATH="$p/share/man" MANWIDTH=80 man -P cat cfii >"$dir/man" 2>"$dir/err" && ok ||
+            bad "man cfii: $(cat "$dir/err")"
+        for sec in NAME SYNOPSIS "EXIT STATUS" ENVIRONMENT FILES EXAMPLES; do
+            grep -q "^$sec" "$dir/man" && ok || bad "man cfii: no $sec section"
+        done
+    else
+        echo "install: man is not installed here; the page's sections checked in its source only"
+        for sec in NAME SYNOPSIS '"EXIT STATUS"' ENVIRONMENT FILES EXAMPLES; do
+            grep -q "^\.SH $sec" "$p/share/man/man1/cfii.1" && ok || bad "cfii.1: no $sec section"
+        done
+    fi
+    # matplotlib: the checkout's .venv (scripts/setup-debian.sh), else python3's own.
+    py=python3
+    [ -x "$src/.venv/bin/python" ] && py="$src/.venv/bin/python"
+    if "$py" -c "import matplotlib" 2>/dev/null; then
+        expect 0 "cfii-plot" env CFII_PYTHON="$py" cfii-plot example1.csv s1.e s2.e -o e.png
+        [ -s e.png ] && [ -s e.pdf ] && ok || bad "cfii-plot wrote no e.png and e.pdf"
+    else
+        echo "install: no matplotlib for $py; cfii-plot not run"
+    fi
+    cd "$dir" || return
+}
+used_from "$prefix"
+# Moved elsewhere, the wrappers find their scripts relative to themselves.
+mv "$prefix" "$dir/moved"
+used_from "$dir/moved"
+finish

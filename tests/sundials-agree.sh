@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# The same scenarios under SUNDIALS 6 and SUNDIALS 7: CFII and OTHER are cfii
+# built against different SUNDIALS major versions (scripts/test.sh builds
+# both, CVODE 6.4.1 and 7.1.1 from Debian's sources). Each of the paper's
+# scenarios is run with both; the summaries must name the version each was
+# built with, the CSVs must have the same columns and sample times, and every
+# value must agree to 1e-4 relative (1e-4 absolute below 1): the accuracy at
+# which cfii's default tolerances are held against a tight solution
+# (docs/accuracy.md). Prints the largest difference of each scenario.
+#   tests/sundials-agree.sh CFII OTHER SOURCE_DIR
+set -u
+. "$(dirname "$0")/lib.sh"
+other=$2
+start_test "$1" "$3"
+version() { "$1" --version | sed -n 's/.*(SUNDIALS \([0-9.]*\)).*/\1/p'; }
+va=$(version "$cfii")
+vb=$(version "$other")
+echo "sundials-agree: $cfii: SUNDIALS $va; $other: SUNDIALS $vb"
+[ -n "$va" ] && [ -n "$vb" ] && [ "${va%%.*}" != "${vb%%.*}" ] && ok ||
+    { bad "want two SUNDIALS major versions, have '$va' and '$vb'"; finish; }
+for s in example1 example1_nussbaum example2_usv; do
+    expect 0 "$s under SUNDIALS $va" "$cfii" run "$src/scenarios/$s.yaml" -q -o "$dir/a.csv" --summary "$dir/a.json"
+    expect 0 "$s under SUNDIALS $vb" "$other" run "$src/scenarios/$s.yaml" -q -o "$dir/b.csv" --summary "$dir/b.json"
+    python3 - "$dir" "$s" "$va" "$vb" <<'PY' && ok || bad "$s: SUNDIALS $va and $vb disagree"
+import csv, json, math, sys
+d, name, va, vb = sys.argv[1:]
+for f, v in (("a", va), ("b", vb)):
+    got = json.load(open(f"{d}/{f}.json"))["sundials_version"]
+    if got != v:
+        sys.exit(f"{name}: the summary names SUNDIALS {got}, the program {v}")
+a = list(csv.reader(open(f"{d}/a.csv")))
+b = list(csv.reader(open(f"{d}/b.csv")))
+if a[0] != b[0] or len(a) != len(b):
+    sys.exit(f"{name}: columns or rows differ ({len(a)} and {len(b)} rows)")
+worst, where = 0.0, ""
+for ra, rb in zip(a[1:], b[1:]):
+    if ra[0] != rb[0]:
+        sys.exit(f"{name}: sample times differ: {ra[0]} and {rb[0]}")
+    for col, x, y in zip(a[0], ra, rb):
+        x, y = float(x), float(y)
+        r = abs(x - y) / max(1.0, abs(x), abs(y))
+        if not (r <= worst) and not math.isnan(r):
+            worst, where = r, f"{col} at t = {ra[0]}"
+        if math.isnan(r) or r > 1e-4:
+            sys.exit(f"{name}: {col} at t = {ra[0]}: {x} and {y}")
+print(f"sundials-agree: {name}: {len(a) - 1} rows, largest relative difference {worst:.3g}"
+      + (f" ({where})" if where else ""))
+PY
+done
+finish
