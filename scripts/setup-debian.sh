@@ -27,8 +27,8 @@ cfii: without root: either ask for these packages to be installed
     - LAPACK and BLAS: -DBLA_VENDOR= or CMAKE_PREFIX_PATH;
     - Check (the tests only): pkg-config, or -DBUILD_TESTING=OFF.
   For example:
-    CFII_NO_APT=1 scripts/build-deps.sh
-    cmake -S . -B build -DSUNDIALS_DIR=\$HOME/spack/opt/.../lib/cmake/sundials
+    scripts/build-deps.sh
+    cmake -S . -B build -DSUNDIALS_DIR=/path/to/sundials/lib/cmake/sundials
     cmake --build build && (cd build && ctest -L quick)
   (README.md, "Building elsewhere").
 MSG

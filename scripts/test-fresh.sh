@@ -61,6 +61,7 @@ cleanup() {
     fi
 }
 trap cleanup EXIT
+trap 'echo "cfii: test-fresh: failed at line $LINENO: $BASH_COMMAND" >&2' ERR
 
 t0=$SECONDS
 echo "cfii: test-fresh: debootstrap $suite (minbase) from $mirror into $root"
@@ -81,7 +82,9 @@ if compgen -G "/usr/local/share/ca-certificates/*.crt" >/dev/null; then
     cp /usr/local/share/ca-certificates/*.crt "$root/usr/local/share/ca-certificates/"
 fi
 [ -r /etc/pip.conf ] && cp /etc/pip.conf "$root/etc/pip.conf"
-grep -lis proxy /etc/apt/apt.conf.d/* 2>/dev/null | while read -r f; do cp "$f" "$root/etc/apt/apt.conf.d/"; done
+for f in /etc/apt/apt.conf.d/*; do
+    grep -qis proxy "$f" && cp "$f" "$root/etc/apt/apt.conf.d/"
+done
 mount -t proc proc "$root/proc"
 mount --rbind /sys "$root/sys"
 mount --rbind /dev "$root/dev"
