@@ -44,6 +44,9 @@ mirror=$(sed -n 's/^URIs: *//p' /etc/apt/sources.list.d/*.sources 2>/dev/null | 
 [ -n "$mirror" ] || mirror=http://deb.debian.org/debian
 
 root=$(mktemp -d "${TMPDIR:-/var/tmp}/cfii-fresh-$suite.XXXXXX")
+# A root folder open to all, as / is: apt's _apt and the SLURM test's munge
+# user must reach their files.
+chmod 755 "$root"
 # Unmounts everything under the root (lazily, so that a process left
 # running cannot keep it), and removes the root only when nothing is
 # mounted there any more.
