@@ -67,6 +67,12 @@ static const char usage_text[] =
     "failure (partial CSV kept as OUT.partial); 5 I/O error; 6 out of memory; 130 and 143\n"
     "interrupted by SIGINT or SIGTERM (partial CSV kept).\n";
 
+/* cfii's version and the SUNDIALS it was built with (--version, -V). */
+static void print_version(void)
+{
+    printf("cfii %s (SUNDIALS %s)\n", CFII_VERSION, integ_sundials_version());
+}
+
 static int usage_error(const char *fmt, const char *arg)
 {
     fprintf(stderr, "cfii: ");
@@ -431,7 +437,7 @@ int cli_main(int argc, char **argv)
         return 0;
     }
     if (!strcmp(argv[1], "--version") || !strcmp(argv[1], "-V")) {
-        printf("cfii %s (SUNDIALS %s)\n", CFII_VERSION, integ_sundials_version());
+        print_version();
         return 0;
     }
     o.cmd = argv[1];
@@ -480,7 +486,7 @@ int cli_main(int argc, char **argv)
             rc = 0;
             break;
         case 'V':
-            printf("cfii %s\n", CFII_VERSION);
+            print_version();
             rc = 0;
             break;
         default:

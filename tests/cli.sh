@@ -50,6 +50,14 @@ grep -q "is valid" "$dir/out" && ok || bad "check output: $(cat "$dir/out")"
 expect 0 "help" "$cfii" --help
 grep -q "Exit status" "$dir/out" && ok || bad "help text"
 expect 0 "version" "$cfii" --version
+# The SUNDIALS it was built with, the same in -V and in the summary.
+version=$(sed -n 's/^cfii [0-9.]* (SUNDIALS \([0-9]*\.[0-9]*\.[0-9]*\))$/\1/p' "$dir/out")
+[ -n "$version" ] && ok || bad "version names no SUNDIALS: $(cat "$dir/out")"
+cp "$dir/out" "$dir/version"
+expect 0 "run -V" "$cfii" run -V
+cmp -s "$dir/out" "$dir/version" && ok || bad "run -V: $(cat "$dir/out")"
+expect 0 "summary" "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/v.csv" --summary "$dir/v.json" --set time.end=0.01
+grep -q "\"sundials_version\": \"$version\"" "$dir/v.json" && ok || bad "summary's SUNDIALS is not $version"
 
 expect 2 "no command" "$cfii"
 expect 2 "unknown command" "$cfii" frobnicate x.yaml
