@@ -47,11 +47,14 @@ root=$(mktemp -d "${TMPDIR:-/var/tmp}/cfii-fresh-$suite.XXXXXX")
 # A root folder open to all, as / is: apt's _apt and the SLURM test's munge
 # user must reach their files.
 chmod 755 "$root"
-# Unmounts everything under the root (lazily, so that a process left
-# running cannot keep it), and removes the root only when nothing is
-# mounted there any more.
+# Ends every process still running in the root, unmounts everything under
+# it (lazily, so that nothing can keep it), and removes the root only when
+# nothing is mounted there any more.
 cleanup() {
-    local m
+    local m p
+    for p in /proc/[0-9]*; do
+        [ "$(readlink "$p/root" 2>/dev/null)" = "$root" ] && kill -KILL "${p#/proc/}" 2>/dev/null
+    done
     for m in dev sys proc; do
         umount -R -l "$root/$m" 2>/dev/null || true
     done
@@ -64,6 +67,8 @@ cleanup() {
     fi
 }
 trap cleanup EXIT
+trap 'exit 143' TERM
+trap 'exit 130' INT
 trap 'echo "cfii: test-fresh: failed at line $LINENO: $BASH_COMMAND" >&2' ERR
 
 t0=$SECONDS
@@ -105,7 +110,9 @@ times=()
 for cmd in scripts/quickstart.sh scripts/test.sh; do
     echo "cfii: test-fresh: $suite: $cmd"
     t=$SECONDS
-    chroot "$root" /usr/bin/env -i "${envs[@]}" bash -c "cd /root/cfii && $cmd" || status=$?
+    # In the background, so that a signal to this script is acted on at once.
+    chroot "$root" /usr/bin/env -i "${envs[@]}" bash -c "cd /root/cfii && $cmd" &
+    wait $! || status=$?
     times+=("$cmd $((SECONDS - t)) s")
     [ "$status" = 0 ] || break
 done
