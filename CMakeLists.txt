@@ -8,8 +8,32 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g")
+# An installed cfii finds the shared libraries it was linked with (a cluster
+# module's SUNDIALS, say) without LD_LIBRARY_PATH.
+set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
 
-# The optimised CVODE of scripts/build-deps.sh when it is there, else the system's.
+# cfii_check_dir(PKG CONFIG SUB): a PKG_DIR given on the command line must
+# hold PKG's CMake package file CONFIG (installed in PREFIX/lib/cmake/SUB):
+# CMake would otherwise look elsewhere, silently.
+function(cfii_check_dir pkg config sub)
+  set(d "${${pkg}_DIR}")
+  if(d AND NOT d MATCHES "NOTFOUND$" AND NOT EXISTS "${d}/${config}")
+    set(hint "")
+    foreach(s lib/cmake/${sub} lib64/cmake/${sub} lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/${sub})
+      if(EXISTS "${d}/${s}/${config}")
+        set(hint " (did you mean -D${pkg}_DIR=${d}/${s}?)")
+      endif()
+    endforeach()
+    message(FATAL_ERROR "cfii: -D${pkg}_DIR=${d}: there is no ${config} in that folder${hint}; "
+                        "it is the folder of the package's CMake files, PREFIX/lib/cmake/${sub}")
+  endif()
+endfunction()
+cfii_check_dir(SUNDIALS SUNDIALSConfig.cmake sundials)
+cfii_check_dir(muparser muparserConfig.cmake muparser)
+
+# Which SUNDIALS: -DSUNDIALS_DIR when given, else the optimised CVODE of
+# scripts/build-deps.sh when it is there, else SUNDIALS_ROOT (which cluster
+# modules and spack set; CMake's <Package>_ROOT), else the system's.
 if(NOT SUNDIALS_DIR AND EXISTS "${PROJECT_SOURCE_DIR}/.deps/sundials/lib/cmake/sundials/SUNDIALSConfig.cmake")
   set(SUNDIALS_DIR "${PROJECT_SOURCE_DIR}/.deps/sundials/lib/cmake/sundials")
 endif()

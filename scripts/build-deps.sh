@@ -77,6 +77,13 @@ fi
 for t in CFII_SUNDIALS_SRC CFII_MUPARSER_SRC; do
     [ -z "${!t:-}" ] || [ -r "${!t}" ] || usage "$t=${!t}: no such file"
 done
+# A SUNDIALS tarball is the version its name says, and one being built.
+if [ -n "${CFII_SUNDIALS_SRC:-}" ]; then
+    tv=$(basename "$CFII_SUNDIALS_SRC" | grep -o -E '6\.4\.1|7\.1\.1' | head -n 1 || true)
+    [ -n "$tv" ] || usage "CFII_SUNDIALS_SRC=$CFII_SUNDIALS_SRC: which version is it? its name must say 6.4.1 or 7.1.1, as the upstream release's does"
+    [[ " ${versions[*]} " == *" $tv "* ]] ||
+        usage "CFII_SUNDIALS_SRC is SUNDIALS $tv, but ${versions[*]} is being built: add --sundials ${tv%%.*}"
+fi
 top=$(cd "$(dirname "$0")/.." && pwd)
 march=${CFII_MARCH:-auto}
 if [ "$march" = auto ]; then
@@ -145,13 +152,20 @@ unpack() {
 
 # source_of WORK ENV_TARBALL SUITE PACKAGE=VERSION ORIG NAME: the unpacked
 # source folder, from the tarball the variable ENV_TARBALL names, else from
-# Debian's source package (ORIG: its upstream tarball).
+# Debian's source package (ORIG: its upstream tarball). Status 1: no source
+# to be had; 3: the tarball given is not one.
 source_of() {
     local work=$1 tarball=${!2:-} suite=$3 pkg=$4 orig=$5 name=$6
     if [ -n "$tarball" ]; then
         rm -rf "$work"
         mkdir -p "$work"
-        unpack "$work" "$tarball" "$name"
+        local dir
+        dir=$(unpack "$work" "$tarball" "$name") && [ -n "$dir" ] || {
+            echo "cfii: $2=$tarball: not a tarball with a $name* folder" >&2
+            rm -rf "$work"
+            return 3
+        }
+        echo "$dir"
     elif fetch "$work" "$suite" "$pkg"; then
         unpack "$work" "$work/$orig" "$name"
     else
@@ -183,13 +197,19 @@ build() {
 for v in "${versions[@]}"; do
     name=sundials-$v
     if [ "$v" = 6.4.1 ]; then suite=bookworm deb=6.4.1+dfsg1-3; else suite=trixie deb=7.1.1+dfsg1-10; fi
-    up_to_date "$name" && continue
+    if up_to_date "$name"; then
+        echo "cfii: .deps/$name is up to date ($stamp)"
+        continue
+    fi
     work="$top/.deps/$name-src"
     # A tarball given for another version is not this one's.
     tvar=CFII_SUNDIALS_SRC
     [[ "${CFII_SUNDIALS_SRC:-}" == *"$v"* ]] || tvar=CFII_NO_TARBALL
-    if src=$(source_of "$work" $tvar $suite sundials=$deb "sundials_$v+dfsg1.orig.tar.xz" "sundials-$v") &&
-        [ -n "$src" ]; then
+    rc=0
+    src=$(source_of "$work" $tvar $suite sundials=$deb "sundials_$v+dfsg1.orig.tar.xz" "sundials-$v") ||
+        rc=$?
+    [ "$rc" != 3 ] || exit 1
+    if [ "$rc" = 0 ] && [ -n "$src" ]; then
         echo "cfii: building CVODE $v with optimisation ($stamp) into .deps/$name"
         build "$name" "$src" "$work" \
             -DBUILD_CVODE=ON -DBUILD_ARKODE=OFF -DBUILD_CVODES=OFF -DBUILD_IDA=OFF \
@@ -215,10 +235,16 @@ fi
 muparser_from_source() {
     local name=$1 what=$2
     shift 2
-    up_to_date "$name" && return 0
+    if up_to_date "$name"; then
+        echo "cfii: .deps/$name is up to date ($stamp)"
+        return 0
+    fi
     local work="$top/.deps/$name-src" src
-    if src=$(source_of "$work" CFII_MUPARSER_SRC bookworm muparser=2.3.3-0.1 \
-        muparser_2.3.3.orig.tar.gz muparser-) && [ -n "$src" ]; then
+    local rc=0
+    src=$(source_of "$work" CFII_MUPARSER_SRC bookworm muparser=2.3.3-0.1 \
+        muparser_2.3.3.orig.tar.gz muparser-) || rc=$?
+    [ "$rc" != 3 ] || exit 1
+    if [ "$rc" = 0 ] && [ -n "$src" ]; then
         echo "cfii: building muparser ($what) into .deps/$name"
         build "$name" "$src" "$work" -DENABLE_OPENMP=OFF -DENABLE_SAMPLES=OFF "$@"
     else

@@ -4,7 +4,14 @@ import csv
 import os
 import sys
 
-import matplotlib
+try:
+    import matplotlib
+    import numpy  # noqa: F401
+except ImportError as e:
+    sys.exit(f"cfii: the plot scripts need matplotlib and numpy, which {sys.executable} lacks "
+             f"({e}). Install Debian's python3-matplotlib, or make a venv: python3 -m venv DIR; "
+             "DIR/bin/pip install -r requirements.txt (beside this script); then run with "
+             "that Python (the installed cfii-plot: CFII_PYTHON=DIR/bin/python).")
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402

@@ -7,9 +7,12 @@
 # or on another system, it says what is missing and how to point the build at
 # existing libraries, and exits 1. CFII_NO_APT=1 skips the packages.
 set -euo pipefail
-pkgs=(build-essential cmake pkg-config libsundials-dev libyaml-dev libmuparser-dev
-      liblapack-dev libblas-dev libsuitesparse-dev nettle-dev check python3 python3-venv valgrind
-      man-db)
+# What scripts/build.sh needs (Check: it builds the tests too), and what only
+# the tests and the plot scripts need.
+build_pkgs=(build-essential cmake pkg-config libsundials-dev libyaml-dev libmuparser-dev
+            liblapack-dev libblas-dev libsuitesparse-dev nettle-dev check)
+test_pkgs=(python3 python3-venv valgrind man-db)
+pkgs=("${build_pkgs[@]}" "${test_pkgs[@]}")
 top=$(cd "$(dirname "$0")/.." && pwd)
 
 # help_without_root MISSING...: what to do where apt-get cannot be run.
@@ -26,10 +29,11 @@ cfii: without root: either ask for these packages to be installed
     - KLU (SuiteSparse, optional): CMAKE_PREFIX_PATH or -DKLU_DIR=;
     - LAPACK and BLAS: -DBLA_VENDOR= or CMAKE_PREFIX_PATH;
     - Check (the tests only): pkg-config, or -DBUILD_TESTING=OFF.
-  For example:
-    scripts/build-deps.sh
+  For example, with the other libraries installed:
+    CFII_NO_APT=1 scripts/build.sh        (CVODE and muparser into .deps/, then cfii)
+  or, with a SUNDIALS of your own:
     cmake -S . -B build -DSUNDIALS_DIR=/path/to/sundials/lib/cmake/sundials
-    cmake --build build && (cd build && ctest -L quick)
+    cmake --build build -j 4 && (cd build && ctest -L quick)
   (README.md, "Building elsewhere").
 MSG
 }
@@ -43,23 +47,34 @@ elif ! command -v dpkg-query >/dev/null || ! command -v apt-get >/dev/null; then
     exit 1
 else
     missing=()
+    sudo=()
     for p in "${pkgs[@]}"; do
         dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
     done
     if [ ${#missing[@]} -eq 0 ]; then
         echo "cfii: all build dependencies are installed"
     else
-        sudo=()
         if [ "$(id -u)" != 0 ]; then
             if command -v sudo >/dev/null && sudo -n true 2>/dev/null; then
                 sudo=(sudo -n)
             else
+                need=()
+                for p in "${missing[@]}"; do
+                    [[ " ${build_pkgs[*]} " == *" $p "* ]] && need+=("$p")
+                done
                 echo "cfii: missing Debian packages: ${missing[*]}; installing them needs root" \
                     "(or sudo without a password), and this is user $(id -un)" >&2
-                help_without_root "${missing[@]}"
-                exit 1
+                if [ ${#need[@]} -gt 0 ]; then
+                    help_without_root "${missing[@]}"
+                    exit 1
+                fi
+                # The build can go on; the tests that need them say so.
+                echo "cfii: they are needed only by the tests and the plot scripts; building without them" >&2
+                missing=()
             fi
         fi
+    fi
+    if [ ${#missing[@]} -gt 0 ]; then
         echo "cfii: installing ${missing[*]}"
         export DEBIAN_FRONTEND=noninteractive
         "${sudo[@]}" apt-get update -qq
@@ -76,7 +91,9 @@ want=$(sha256sum "$req" | cut -d' ' -f1)
 if [ ! -x "$top/.venv/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
     echo "cfii: installing the plot scripts' packages into .venv"
     rm -rf "$top/.venv"
-    if python3 -m venv "$top/.venv" &&
+    py=python3
+    [ -x /usr/bin/python3 ] && py=/usr/bin/python3 # Debian's, which python3-venv serves
+    if "$py" -m venv "$top/.venv" &&
         "$top/.venv/bin/pip" install -q --disable-pip-version-check -r "$req"; then
         echo "$want" >"$stamp"
     else

@@ -21,6 +21,12 @@ done
 for f in bin/cfii bin/cfii-plot bin/cfii-check-bounds bin/cfii-slurm-submit share/cfii/slurm/submit.sh; do
     [ -x "$prefix/$f" ] && ok || bad "not executable: $f"
 done
+# A dynamically linked cfii finds every shared library without
+# LD_LIBRARY_PATH (its run path keeps the folders it was linked from).
+if ldd "$prefix/bin/cfii" >/dev/null 2>&1; then
+    env -u LD_LIBRARY_PATH ldd "$prefix/bin/cfii" >"$dir/ldd" 2>&1
+    grep -q "not found" "$dir/ldd" && bad "installed cfii: $(grep "not found" "$dir/ldd")" || ok
+fi
 
 # used_from PREFIX: the installed tree, from an empty folder.
 used_from() {
