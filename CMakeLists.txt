@@ -12,31 +12,44 @@ set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g")
 # module's SUNDIALS, say) without LD_LIBRARY_PATH.
 set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
 
-# cfii_check_dir(PKG CONFIG SUB): a PKG_DIR given on the command line must
-# hold PKG's CMake package file CONFIG (installed in PREFIX/lib/cmake/SUB):
-# CMake would otherwise look elsewhere, silently.
-function(cfii_check_dir pkg config sub)
-  set(d "${${pkg}_DIR}")
-  if(d AND NOT d MATCHES "NOTFOUND$" AND NOT EXISTS "${d}/${config}")
-    set(hint "")
-    foreach(s lib/cmake/${sub} lib64/cmake/${sub} lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/${sub})
-      if(EXISTS "${d}/${s}/${config}")
-        set(hint " (did you mean -D${pkg}_DIR=${d}/${s}?)")
+# cfii_pick_dir(PKG CONFIG SUB): where find_package looks for PKG. A PKG_DIR
+# given on the command line is kept, and must hold PKG's CMake package file
+# CONFIG (installed in PREFIX/lib/cmake/SUB): CMake would otherwise look
+# elsewhere, silently. One that this file chose at an earlier configure is
+# chosen again, so that a .deps/ built or removed since is seen: the build
+# of scripts/build-deps.sh in .deps/SUB/lib/cmake/SUB when it is there, else
+# CMake's own search (PKG_ROOT, which cluster modules and spack set, then
+# the system). cfii_picked_dir(PKG) after find_package records the choice.
+macro(cfii_pick_dir pkg config sub)
+  if(DEFINED CFII_${pkg}_AUTO AND "${${pkg}_DIR}" STREQUAL "${CFII_${pkg}_AUTO}")
+    unset(${pkg}_DIR CACHE)
+    unset(${pkg}_DIR)
+  endif()
+  set(cfii_d "${${pkg}_DIR}")
+  set(cfii_${pkg}_given "${cfii_d}")
+  if(cfii_d AND NOT EXISTS "${cfii_d}/${config}")
+    set(cfii_hint "")
+    foreach(cfii_s lib/cmake/${sub} lib64/cmake/${sub} lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/${sub})
+      if(EXISTS "${cfii_d}/${cfii_s}/${config}")
+        set(cfii_hint " (did you mean -D${pkg}_DIR=${cfii_d}/${cfii_s}?)")
       endif()
     endforeach()
-    message(FATAL_ERROR "cfii: -D${pkg}_DIR=${d}: there is no ${config} in that folder${hint}; "
+    message(FATAL_ERROR "cfii: -D${pkg}_DIR=${cfii_d}: there is no ${config} in that folder${cfii_hint}; "
                         "it is the folder of the package's CMake files, PREFIX/lib/cmake/${sub}")
   endif()
-endfunction()
-cfii_check_dir(SUNDIALS SUNDIALSConfig.cmake sundials)
-cfii_check_dir(muparser muparserConfig.cmake muparser)
+  if(NOT cfii_d AND EXISTS "${PROJECT_SOURCE_DIR}/.deps/${sub}/lib/cmake/${sub}/${config}")
+    set(${pkg}_DIR "${PROJECT_SOURCE_DIR}/.deps/${sub}/lib/cmake/${sub}")
+  endif()
+endmacro()
+macro(cfii_picked_dir pkg)
+  if(cfii_${pkg}_given)
+    set(CFII_${pkg}_AUTO "" CACHE INTERNAL "")
+  else()
+    set(CFII_${pkg}_AUTO "${${pkg}_DIR}" CACHE INTERNAL "")
+  endif()
+endmacro()
 
-# Which SUNDIALS: -DSUNDIALS_DIR when given, else the optimised CVODE of
-# scripts/build-deps.sh when it is there, else SUNDIALS_ROOT (which cluster
-# modules and spack set; CMake's <Package>_ROOT), else the system's.
-if(NOT SUNDIALS_DIR AND EXISTS "${PROJECT_SOURCE_DIR}/.deps/sundials/lib/cmake/sundials/SUNDIALSConfig.cmake")
-  set(SUNDIALS_DIR "${PROJECT_SOURCE_DIR}/.deps/sundials/lib/cmake/sundials")
-endif()
+cfii_pick_dir(SUNDIALS SUNDIALSConfig.cmake sundials)
 find_package(SUNDIALS CONFIG COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
 if(NOT SUNDIALS_FOUND)
   message(FATAL_ERROR "cfii: no SUNDIALS (CVODE) found. Build one into .deps/ with "
@@ -44,20 +57,21 @@ if(NOT SUNDIALS_FOUND)
           "one: -DSUNDIALS_DIR=PREFIX/lib/cmake/sundials (a cluster module, spack: "
           "-DSUNDIALS_DIR=$(spack location -i sundials)/lib/cmake/sundials).")
 endif()
-if(SUNDIALS_VERSION VERSION_LESS 6 OR NOT SUNDIALS_VERSION VERSION_LESS 8)
+# 6.2 added CVodeSetDeltaGammaMaxLSetup, which cfii sets.
+if(SUNDIALS_VERSION VERSION_LESS 6.2 OR NOT SUNDIALS_VERSION VERSION_LESS 8)
   message(FATAL_ERROR "cfii: SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}: cfii builds with "
-          "SUNDIALS 6.x or 7.x (point -DSUNDIALS_DIR at one, or run scripts/build-deps.sh)")
+          "SUNDIALS 6 (6.2 or later) or 7 (point -DSUNDIALS_DIR at one, or run scripts/build-deps.sh)")
 endif()
 message(STATUS "SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}")
-# muparser: the static build of scripts/build-deps.sh when it is there, else the system's.
-if(NOT muparser_DIR AND EXISTS "${PROJECT_SOURCE_DIR}/.deps/muparser/lib/cmake/muparser/muparserConfig.cmake")
-  set(muparser_DIR "${PROJECT_SOURCE_DIR}/.deps/muparser/lib/cmake/muparser")
-endif()
+cfii_picked_dir(SUNDIALS)
+# muparser: likewise, the static build of scripts/build-deps.sh first.
+cfii_pick_dir(muparser muparserConfig.cmake muparser)
 find_package(muparser CONFIG)
 if(NOT muparser_FOUND)
   message(FATAL_ERROR "cfii: no muparser found. Build it into .deps/ with scripts/build-deps.sh, "
           "install Debian's libmuparser-dev, or point CMake at one: -Dmuparser_DIR=PREFIX/lib/cmake/muparser")
 endif()
+cfii_picked_dir(muparser)
 get_target_property(CFII_MUPARSER_TYPE muparser::muparser TYPE)
 message(STATUS "muparser from ${muparser_DIR} (${CFII_MUPARSER_TYPE})")
 find_package(Threads REQUIRED)
@@ -264,10 +278,10 @@ if(CFII_STATIC_EXE AND CFII_STATIC_DEPS AND CFII_MUPARSER_TYPE STREQUAL "STATIC_
       list(APPEND syms klu_l_defaults)
     endif()
     set(CMAKE_REQUIRED_LINK_OPTIONS -static)
-    cfii_links(CFII_CAN_LINK_STATIC "${syms}" SUNDIALS::cvode ${CFII_KLU} muparser::muparser
+    cfii_links(CFII_STATIC_PROGRAM_LINKS "${syms}" SUNDIALS::cvode ${CFII_KLU} muparser::muparser
                Threads::Threads ${CFII_DEPS} ${LAPACK_LIBRARIES} stdc++ m)
     unset(CMAKE_REQUIRED_LINK_OPTIONS)
-    if(CFII_CAN_LINK_STATIC)
+    if(CFII_STATIC_PROGRAM_LINKS)
       set(CFII_EXE_STATIC ON)
       target_link_options(cfii PRIVATE -static)
     endif()
@@ -291,7 +305,7 @@ install(PROGRAMS scripts/plot.py scripts/check_bounds.py DESTINATION ${CMAKE_INS
 install(FILES scripts/cfiiplot.py scripts/requirements.txt DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
 install(PROGRAMS scripts/slurm/submit.sh scripts/slurm/sweep.sbatch
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/slurm)
-file(RELATIVE_PATH WRAPPER_REL /p/${CMAKE_INSTALL_BINDIR} /p/${CMAKE_INSTALL_DATADIR})
+file(RELATIVE_PATH WRAPPER_REL ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR})
 foreach(w "cfii-plot|scripts/plot.py|\"\${CFII_PYTHON:-python3}\""
           "cfii-check-bounds|scripts/check_bounds.py|\"\${CFII_PYTHON:-python3}\""
           "cfii-slurm-submit|slurm/submit.sh|bash")

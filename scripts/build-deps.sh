@@ -140,8 +140,11 @@ SRC
                 -o "Dir::State::Lists=$work/lists" -o "Dir::Cache=$work/cache"
                 -o Debug::NoLocking=1)
     echo "cfii: fetching Debian's source of $pkg ($suite) from $uri" >&2
-    apt-get "${opts[@]}" update -qq >/dev/null 2>&1 &&
-        (cd "$work" && apt-get "${opts[@]}" source --download-only -qq "$pkg" >/dev/null 2>&1)
+    apt-get "${opts[@]}" update -qq >/dev/null 2>&1 || return 1
+    # The revision named, else the suite's current one (a point release
+    # replaces a revision; its upstream tarball stays the same).
+    (cd "$work" && apt-get "${opts[@]}" source --download-only -qq "$pkg" >/dev/null 2>&1) ||
+        (cd "$work" && apt-get "${opts[@]}" source --download-only -qq "${pkg%%=*}" >/dev/null 2>&1)
 }
 
 # unpack WORK ARCHIVE NAME: unpacks ARCHIVE in WORK and prints the folder it

@@ -21,7 +21,7 @@ help_without_root() {
 cfii: without root: either ask for these packages to be installed
   (apt-get install $*), or point the build at libraries you have and skip
   this step with CFII_NO_APT=1:
-    - SUNDIALS 6.x or 7.x (CVODE): a cluster module or spack
+    - SUNDIALS 6 (6.2 or later) or 7 (CVODE): a cluster module or spack
       (-DSUNDIALS_DIR=PREFIX/lib/cmake/sundials), or scripts/build-deps.sh,
       which builds CVODE and muparser into .deps/ as an ordinary user;
     - muparser: -Dmuparser_DIR=PREFIX/lib/cmake/muparser, or .deps/ as above;

@@ -43,18 +43,30 @@ mirror=$(sed -n 's/^URIs: *//p' /etc/apt/sources.list.d/*.sources 2>/dev/null | 
 [ -n "$mirror" ] || mirror=$(sed -n 's/^deb \(\[[^]]*\] \)\{0,1\}\(http[^ ]*\) .*/\2/p' /etc/apt/sources.list 2>/dev/null | grep -v security | grep debian | head -n 1 || true)
 [ -n "$mirror" ] || mirror=http://deb.debian.org/debian
 
+# The canonical path: the checks below compare it with what the kernel says.
 root=$(mktemp -d "${TMPDIR:-/var/tmp}/cfii-fresh-$suite.XXXXXX")
+root=$(cd "$root" && pwd -P)
 # A root folder open to all, as / is: apt's _apt and the SLURM test's munge
 # user must reach their files.
 chmod 755 "$root"
 # Ends every process still running in the root, unmounts everything under
 # it (lazily, so that nothing can keep it), and removes the root only when
 # nothing is mounted there any more.
+bg=""
 cleanup() {
+    # To the end, whatever fails or arrives: no set -e, no signals.
+    set +e
+    trap '' INT TERM
     local m p
+    # The background command (debootstrap runs outside the root), then
+    # every process inside it.
+    [ -n "$bg" ] && kill -TERM "$bg" 2>/dev/null
     for p in /proc/[0-9]*; do
-        [ "$(readlink "$p/root" 2>/dev/null)" = "$root" ] && kill -KILL "${p#/proc/}" 2>/dev/null
+        if [ "$(readlink "$p/root" 2>/dev/null)" = "$root" ]; then
+            kill -KILL "${p#/proc/}" 2>/dev/null
+        fi
     done
+    [ -n "$bg" ] && wait "$bg" 2>/dev/null
     for m in dev sys proc; do
         umount -R -l "$root/$m" 2>/dev/null || true
     done
@@ -63,7 +75,7 @@ cleanup() {
     elif [ "$keep" = 1 ]; then
         echo "cfii: test-fresh: the root is kept in $root"
     else
-        rm -rf "$root"
+        rm -rf --one-file-system "$root"
     fi
 }
 trap cleanup EXIT
@@ -73,13 +85,17 @@ trap 'echo "cfii: test-fresh: failed at line $LINENO: $BASH_COMMAND" >&2' ERR
 
 t0=$SECONDS
 echo "cfii: test-fresh: debootstrap $suite (minbase) from $mirror into $root"
+# In the background, as the commands below, so that a signal is acted on at once.
 debootstrap --variant=minbase --include=git,ca-certificates "$suite" "$root" "$mirror" \
-    >"$root.debootstrap.log" 2>&1 || {
+    >"$root.debootstrap.log" 2>&1 &
+bg=$!
+wait "$bg" || {
     tail -n 20 "$root.debootstrap.log" >&2
     echo "cfii: test-fresh: debootstrap failed" >&2
     exit 1
 }
 rm -f "$root.debootstrap.log"
+bg=""
 echo "cfii: test-fresh: $suite root made in $((SECONDS - t0)) s"
 
 # What downloads need: the host's extra certificate authorities, pip's and
@@ -93,9 +109,13 @@ fi
 for f in /etc/apt/apt.conf.d/*; do
     grep -qis proxy "$f" && cp "$f" "$root/etc/apt/apt.conf.d/"
 done
+# Slaves of the host's mounts, so that unmounting them here cannot unmount
+# the host's own (on a host whose mounts are shared, as systemd makes them).
 mount -t proc proc "$root/proc"
 mount --rbind /sys "$root/sys"
+mount --make-rslave "$root/sys"
 mount --rbind /dev "$root/dev"
+mount --make-rslave "$root/dev"
 chroot "$root" update-ca-certificates >/dev/null
 
 git clone -q "$top" "$root/root/cfii"
@@ -112,7 +132,8 @@ for cmd in scripts/quickstart.sh scripts/test.sh; do
     t=$SECONDS
     # In the background, so that a signal to this script is acted on at once.
     chroot "$root" /usr/bin/env -i "${envs[@]}" bash -c "cd /root/cfii && $cmd" &
-    wait $! || status=$?
+    bg=$!
+    wait "$bg" || status=$?
     times+=("$cmd $((SECONDS - t)) s")
     [ "$status" = 0 ] || break
 done

@@ -25,6 +25,8 @@ scripts/build.sh
 have=$(./build/cfii --version | sed -n 's/.*(SUNDIALS \([0-9]*\)\..*/\1/p')
 other=7
 [ "$have" = 7 ] && other=6
+# A tarball given for this version (CFII_SUNDIALS_SRC) is not the other's.
+[[ "$(basename "${CFII_SUNDIALS_SRC:-}")" == *"$other".* ]] || unset CFII_SUNDIALS_SRC
 scripts/build-deps.sh --sundials "$other"
 odir=$(find "$PWD/.deps" -maxdepth 1 -name "sundials-$other.*" -type d | head -n 1)
 [ -n "$odir" ] || { echo "cfii: test.sh: no SUNDIALS $other in .deps" >&2; exit 1; }

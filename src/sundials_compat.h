@@ -2,8 +2,8 @@
  * sundials_compat.h: the differences between SUNDIALS 6.x and 7.x that
  * integrator.c meets, in one place; private to the integrator (the only
  * module that includes SUNDIALS' headers). Chosen at compile time from
- * SUNDIALS_VERSION_MAJOR (sundials_config.h); CMakeLists.txt accepts 6.x
- * and 7.x.
+ * SUNDIALS_VERSION_MAJOR (sundials_config.h); CMakeLists.txt accepts 6.2
+ * and later 6.x, and 7.x.
  *
  * What changed in 7.0 that cfii uses:
  *  - SUNContext_Create takes a SUNComm: SUN_COMM_NULL, not a NULL pointer;
@@ -28,8 +28,10 @@
 #include <sundials/sundials_linearsolver.h>
 #include <sundials/sundials_nonlinearsolver.h>
 
-#if SUNDIALS_VERSION_MAJOR >= 8 || SUNDIALS_VERSION_MAJOR < 6
-#error "cfii builds with SUNDIALS 6.x or 7.x"
+/* 6.2 added CVodeSetDeltaGammaMaxLSetup, which integrator.c sets. */
+#if SUNDIALS_VERSION_MAJOR >= 8 || SUNDIALS_VERSION_MAJOR < 6 ||                                   \
+    (SUNDIALS_VERSION_MAJOR == 6 && SUNDIALS_VERSION_MINOR < 2)
+#error "cfii builds with SUNDIALS 6 (6.2 or later) or 7"
 #endif
 
 #if SUNDIALS_VERSION_MAJOR >= 7

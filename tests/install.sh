@@ -22,7 +22,10 @@ for f in bin/cfii bin/cfii-plot bin/cfii-check-bounds bin/cfii-slurm-submit shar
     [ -x "$prefix/$f" ] && ok || bad "not executable: $f"
 done
 # A dynamically linked cfii finds every shared library without
-# LD_LIBRARY_PATH (its run path keeps the folders it was linked from).
+# LD_LIBRARY_PATH (its run path keeps the folders it was linked from). This
+# bites where cfii is linked against shared libraries outside the system's
+# folders (a cluster module's SUNDIALS); test.sh's builds link archives and
+# system libraries only, which any cfii finds.
 if ldd "$prefix/bin/cfii" >/dev/null 2>&1; then
     env -u LD_LIBRARY_PATH ldd "$prefix/bin/cfii" >"$dir/ldd" 2>&1
     grep -q "not found" "$dir/ldd" && bad "installed cfii: $(grep "not found" "$dir/ldd")" || ok

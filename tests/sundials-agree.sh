@@ -62,5 +62,11 @@ expect 0 "example1 at rtol 1e-4" "$cfii" run "$src/scenarios/example1.yaml" -q -
     --summary "$dir/b.json" --set solver.rtol=1e-4
 "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/a.csv" --summary "$dir/a.json" || bad "example1"
 python3 "$dir/compare.py" "$dir" example1 "$va" "$va" >"$dir/out" 2>&1 &&
-    bad "rtol 1e-4 against 1e-6 passed the comparison" || { ok; echo "sundials-agree: rtol 1e-4 refused: $(tail -n 1 "$dir/out")"; }
+    bad "rtol 1e-4 against 1e-6 passed the comparison" ||
+    if grep -q '^example1: s[0-9]*\.[ey] at t = ' "$dir/out"; then
+        ok
+        echo "sundials-agree: rtol 1e-4 refused: $(tail -n 1 "$dir/out")"
+    else
+        bad "rtol 1e-4 refused, but not for e or y: $(tail -n 3 "$dir/out")"
+    fi
 finish
