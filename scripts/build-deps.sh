@@ -126,9 +126,7 @@ fetch() {
     # The Debian archive and keyring of this machine's own apt sources.
     local uri keyring=/usr/share/keyrings/debian-archive-keyring.gpg
     [ -r "$keyring" ] || return 1
-    uri=$(sed -n 's/^URIs: *//p' /etc/apt/sources.list.d/*.sources 2>/dev/null | grep -v security | grep debian | head -n 1 || true)
-    [ -n "$uri" ] || uri=$(sed -n 's/^deb \(\[[^]]*\] \)\{0,1\}\(http[^ ]*\) .*/\2/p' /etc/apt/sources.list 2>/dev/null | grep -v security | grep debian | head -n 1 || true)
-    [ -n "$uri" ] || uri=http://deb.debian.org/debian
+    uri=$("$top/scripts/debian-archive.sh")
     cat >"$work/parts/src.sources" <<SRC
 Types: deb-src
 URIs: $uri

@@ -39,9 +39,7 @@ if ! command -v debootstrap >/dev/null; then
     }
 fi
 # The Debian archive of this machine's own apt sources.
-mirror=$(sed -n 's/^URIs: *//p' /etc/apt/sources.list.d/*.sources 2>/dev/null | grep -v security | grep debian | head -n 1 || true)
-[ -n "$mirror" ] || mirror=$(sed -n 's/^deb \(\[[^]]*\] \)\{0,1\}\(http[^ ]*\) .*/\2/p' /etc/apt/sources.list 2>/dev/null | grep -v security | grep debian | head -n 1 || true)
-[ -n "$mirror" ] || mirror=http://deb.debian.org/debian
+mirror=$("$top/scripts/debian-archive.sh")
 
 # The canonical path: the checks below compare it with what the kernel says.
 root=$(mktemp -d "${TMPDIR:-/var/tmp}/cfii-fresh-$suite.XXXXXX")
