@@ -15,15 +15,19 @@ test_pkgs=(python3 python3-venv valgrind man-db)
 pkgs=("${build_pkgs[@]}" "${test_pkgs[@]}")
 top=$(cd "$(dirname "$0")/.." && pwd)
 
-# help_without_root MISSING...: what to do where apt-get cannot be run.
-help_without_root() {
+# help_without_apt FIRST: what to do where apt-get cannot be run; FIRST is
+# the first way (have the packages installed), the other is pointing the
+# build at libraries the user has.
+help_without_apt() {
     cat >&2 <<MSG
-cfii: without root: either ask for these packages to be installed
-  (apt-get install $*), or point the build at libraries you have and skip
-  this step with CFII_NO_APT=1:
+cfii: either $1,
+  or point the build at libraries you have and skip this step with
+  CFII_NO_APT=1:
     - SUNDIALS 6 (6.2 or later) or 7 (CVODE): a cluster module or spack
       (-DSUNDIALS_DIR=PREFIX/lib/cmake/sundials), or scripts/build-deps.sh,
-      which builds CVODE and muparser into .deps/ as an ordinary user;
+      which builds CVODE and muparser into .deps/ as an ordinary user, from
+      Debian's sources through apt or from the upstream tarballs you give it
+      (CFII_SUNDIALS_SRC=sundials-7.1.1.tar.gz CFII_MUPARSER_SRC=...);
     - muparser: -Dmuparser_DIR=PREFIX/lib/cmake/muparser, or .deps/ as above;
     - libyaml and nettle: found by pkg-config (PKG_CONFIG_PATH);
     - KLU (SuiteSparse, optional): CMAKE_PREFIX_PATH or -DKLU_DIR=;
@@ -41,9 +45,9 @@ MSG
 if [ "${CFII_NO_APT:-0}" = 1 ]; then
     echo "cfii: CFII_NO_APT=1: no Debian packages checked or installed"
 elif ! command -v dpkg-query >/dev/null || ! command -v apt-get >/dev/null; then
-    echo "cfii: this is not a Debian system (no dpkg-query or apt-get): install the equivalents" \
-        "of ${pkgs[*]} with this system's package manager, or build them as below" >&2
-    help_without_root "${pkgs[@]}"
+    echo "cfii: this is not a Debian system (no dpkg-query or apt-get), so the packages cfii" \
+        "needs cannot be checked or installed here" >&2
+    help_without_apt "install the equivalents of ${build_pkgs[*]} (to build) and ${test_pkgs[*]} (to test) with this system's package manager"
     exit 1
 else
     missing=()
@@ -65,7 +69,7 @@ else
                 echo "cfii: missing Debian packages: ${missing[*]}; installing them needs root" \
                     "(or sudo without a password), and this is user $(id -un)" >&2
                 if [ ${#need[@]} -gt 0 ]; then
-                    help_without_root "${missing[@]}"
+                    help_without_apt "ask for them to be installed (apt-get install ${missing[*]})"
                     exit 1
                 fi
                 # The build can go on; the tests that need them say so.
