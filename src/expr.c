@@ -299,6 +299,34 @@ static int compile_plain(expr *e, const char *src)
     return 1;
 }
 
+/* Where src assigns (muparser's =, +=, -=, *=, /=, which write to the
+ * variable on their left when evaluated): the offset of the operator, its
+ * length in *len, or -1. A = that is part of ==, <=, >= or != compares;
+ * muparser's string literals ("...") are skipped. */
+static long assignment_at(const char *src, int *len)
+{
+    for (const char *p = src; *p; p++) {
+        if (*p == '"') {
+            while (p[1] && p[1] != '"')
+                p++;
+            if (!p[1]) break;
+            p++;
+            continue;
+        }
+        if (*p != '=') continue;
+        if (p[1] == '=') {
+            p++; /* == */
+            continue;
+        }
+        const char prev = p > src ? p[-1] : 0;
+        if (prev == '<' || prev == '>' || prev == '!') continue;
+        const int compound = prev == '+' || prev == '-' || prev == '*' || prev == '/';
+        *len = compound ? 2 : 1;
+        return (long)(p - src) - compound;
+    }
+    return -1;
+}
+
 static int cmp_name(const void *a, const void *b)
 {
     return strcmp(*(char *const *)a, *(char *const *)b);
@@ -317,12 +345,24 @@ cfii_status expr_compile(const char *src, const expr_symtab *st, unsigned allowe
     const int plain = compile_plain(e, src);
     if (plain < 0) goto out;
     if (plain) goto done;
+    /* Before muparser evaluates it, which would carry out the assignment. */
+    int alen = 0;
+    const long at = assignment_at(src, &alen);
+    if (at >= 0) {
+        rc = CFII_ESCENARIO;
+        cfii_msgf(msg,
+                  "in expression '%s': assignment '%.*s' at position %ld: an expression computes "
+                  "a value and cannot change a variable (== compares)",
+                  src, alen, src + at, at + 1);
+        goto out;
+    }
     e->h = mupCreate(muBASETYPE_FLOAT);
     if (!e->h) goto out;
     mupDefineConst(e->h, "pi", 3.14159265358979323846);
     mupSetVarFactory(e->h, factory, e);
     mupSetExpr(e->h, src);
-    (void)mupEval(e->h); /* parses and builds the bytecode */
+    int nresults = 0;
+    (void)mupEvalMulti(e->h, &nresults); /* parses and builds the bytecode */
     if (e->oom) goto out;
     rc = CFII_ESCENARIO;
     if (e->nbad) {
@@ -347,6 +387,15 @@ cfii_status expr_compile(const char *src, const expr_symtab *st, unsigned allowe
                       "(muparser error %d)",
                       src, strlen(src), (int)mupGetErrorPos(e->h), (int)mupGetErrorCode(e->h));
         }
+        goto out;
+    }
+    /* muparser takes "a, b" as two results and returns the last: a list
+     * written without brackets, or a decimal comma. */
+    if (nresults > 1) {
+        cfii_msgf(msg,
+                  "in expression '%s': %d values separated by commas, where one is wanted (a list "
+                  "is written in brackets, [4, 6, 4, 1]; a decimal number with a point, 0.2)",
+                  src, nresults);
         goto out;
     }
     /* muparser's own list (mupGetExprVar) is in name order and parses the

@@ -1,6 +1,7 @@
 /* check_expr.c: expression compilation and binding (expr.c). */
 #include <check.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -206,6 +207,63 @@ START_TEST(division_by_zero_is_not_finite)
 }
 END_TEST
 
+/* muparser's assignment operators would write to the bound variable when the
+ * expression is evaluated, at compile time already: refused before, with the
+ * operator named, and the variable untouched. Comparisons stay. */
+START_TEST(assignment_is_refused)
+{
+    const char *src[] = {"p = 3",  "0.5*sin(t = 0)", "x + 0*(p = 0)", "p += 1",
+                         "p -= 1", "p *= 2",         "p /= 2"};
+    const char *op[] = {"'='", "'='", "'='", "'+='", "'-='", "'*='", "'/='"};
+    for (size_t i = 0; i < sizeof src / sizeof *src; i++) {
+        expr *e = NULL;
+        cfii_msg m;
+        p = 7;
+        t = 0.25;
+        ck_assert_int_eq(expr_compile(src[i], st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
+        ck_assert_ptr_null(e);
+        ck_assert_msg(strstr(m.text, "assignment") && strstr(m.text, op[i]), "%s: %s", src[i],
+                      m.text);
+        ck_assert_double_eq(p, 7);
+        ck_assert_double_eq(t, 0.25);
+    }
+    const char *cmp[] = {"p == 7", "p <= 7", "p >= 7", "p != 6"};
+    for (size_t i = 0; i < sizeof cmp / sizeof *cmp; i++) {
+        expr *e = NULL;
+        cfii_msg m;
+        p = 7;
+        ck_assert_int_eq(expr_compile(cmp[i], st, EXPR_ALL, &e, &m), CFII_OK);
+        ck_assert_double_eq(expr_eval(e), 1);
+        expr_free(e);
+    }
+}
+END_TEST
+
+/* muparser takes "4, 6, 4, 1" as four results and returns the last: refused,
+ * with the count; commas between a function's arguments stay. */
+START_TEST(several_results_are_refused)
+{
+    const char *src[] = {"4, 6, 4, 1", "0,2", "x, p"};
+    const int n[] = {4, 2, 2};
+    for (size_t i = 0; i < sizeof src / sizeof *src; i++) {
+        expr *e = NULL;
+        cfii_msg m;
+        char want[64];
+        snprintf(want, sizeof want, "%d values separated by commas", n[i]);
+        ck_assert_int_eq(expr_compile(src[i], st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
+        ck_assert_ptr_null(e);
+        ck_assert_msg(strstr(m.text, want), "%s: %s", src[i], m.text);
+    }
+    expr *e = NULL;
+    cfii_msg m;
+    ck_assert_int_eq(expr_compile("max(x, p) + min(1, 2)", st, EXPR_ALL, &e, &m), CFII_OK);
+    x = 3;
+    p = 5;
+    ck_assert_double_eq(expr_eval(e), 6);
+    expr_free(e);
+}
+END_TEST
+
 int main(void)
 {
     const TTest *const tests[] = {binds_by_pointer,
@@ -218,6 +276,8 @@ int main(void)
                                   evaluation_follows_every_change,
                                   plain_names_and_numbers,
                                   division_by_zero_is_not_finite,
+                                  assignment_is_refused,
+                                  several_results_are_refused,
                                   NULL};
     return run_tests("expr", "core", setup, teardown, 0, tests);
 }

@@ -59,6 +59,15 @@ cmp -s "$dir/out" "$dir/version" && ok || bad "run -V: $(cat "$dir/out")"
 expect 0 "summary" "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/v.csv" --summary "$dir/v.json" --set time.end=0.01
 grep -q "\"sundials_version\": \"$version\"" "$dir/v.json" && ok || bad "summary's SUNDIALS is not $version"
 
+# muparser's comma and assignment, given by --set: refused, not run.
+expect 3 "a comma in a rate" "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/c.csv" \
+    --set 'plant.states.x11.rate=1000, x12 + x11^2'
+grep -q "2 values separated by commas" "$dir/err" && ok || bad "comma message: $(cat "$dir/err")"
+[ -e "$dir/c.csv" ] && bad "a CSV after a refused --set" || ok
+expect 3 "an assignment in a reference" "$cfii" check "$src/scenarios/example1.yaml" \
+    --set 'controller.subsystems.0.yr=0.5*sin(t = 0)'
+grep -q "assignment '=' at position 11" "$dir/err" && ok || bad "assignment message: $(cat "$dir/err")"
+
 expect 2 "no command" "$cfii"
 expect 2 "unknown command" "$cfii" frobnicate x.yaml
 expect 2 "no scenario" "$cfii" run
