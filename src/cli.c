@@ -170,6 +170,24 @@ static int cmd_run(const opts *o)
         fprintf(stderr, "cfii: out of memory\n");
         return CFII_ENOMEM;
     }
+    /* Nothing the user gave is overwritten: not the scenario by an output,
+     * nor one output by the other. */
+    cfii_msg clash = {{0}};
+    if (strcmp(csv, "-") && cfii_same_file(csv, o->scenario))
+        cfii_msgf(&clash,
+                  o->output ? "-o %s is the scenario itself, which the CSV would replace"
+                            : "the CSV's default name, %s, is the scenario itself, which the "
+                              "CSV would replace (give -o)",
+                  csv);
+    else if (o->summary && cfii_same_file(o->summary, o->scenario))
+        cfii_msgf(&clash, "--summary %s is the scenario itself, which the summary would replace",
+                  o->summary);
+    else if (o->summary && strcmp(csv, "-") && cfii_same_file(o->summary, csv))
+        cfii_msgf(&clash, "--summary %s and the CSV %s are the same file", o->summary, csv);
+    if (clash.text[0]) {
+        free(csv);
+        return usage_error("%s", clash.text);
+    }
     catch_signals();
     run_opts ro = {csv, o->summary, CFII_VERSION, stderr, !o->quiet && isatty(2), &interrupted};
     run_outcome res;

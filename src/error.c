@@ -123,6 +123,33 @@ int cfii_output_commit(const char *partial, const char *final)
     return rename(partial, final);
 }
 
+/* path's canonical name when it does not exist: its folder's real path and
+ * its base name; NULL when the folder does not exist either. */
+static char *canonical_name(const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    char *dir =
+        slash ? strndup(path, slash == path ? 1 : (size_t)(slash - path)) : cfii_strdup(".");
+    char *real = dir ? realpath(dir, NULL) : NULL;
+    char *name = real ? cfii_join(real, "/", slash ? slash + 1 : path) : NULL;
+    free(real);
+    free(dir);
+    return name;
+}
+
+int cfii_same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    const int ea = stat(a, &sa) == 0, eb = stat(b, &sb) == 0;
+    if (ea && eb) return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino && !S_ISCHR(sa.st_mode);
+    if (ea || eb) return 0;
+    char *ca = canonical_name(a), *cb = canonical_name(b);
+    const int same = ca && cb && !strcmp(ca, cb);
+    free(ca);
+    free(cb);
+    return same;
+}
+
 double cfii_now(void)
 {
     struct timespec ts;

@@ -68,6 +68,28 @@ expect 3 "an assignment in a reference" "$cfii" check "$src/scenarios/example1.y
     --set 'controller.subsystems.0.yr=0.5*sin(t = 0)'
 grep -q "assignment '=' at position 11" "$dir/err" && ok || bad "assignment message: $(cat "$dir/err")"
 
+# Outputs over the scenario or over each other are refused (exit 2), by
+# name, through a symbolic or a hard link, or by the default name; the
+# scenario is left as it was. /dev/null takes both.
+mkdir "$dir/ow"
+cp "$src/scenarios/example1.yaml" "$dir/ow/s.yaml"
+cp "$dir/ow/s.yaml" "$dir/ow/e1.csv"
+ln -s s.yaml "$dir/ow/link.yaml"
+ln "$dir/ow/s.yaml" "$dir/ow/hard.yaml"
+sum=$(cat "$dir/ow/s.yaml" | cksum)
+for args in "s.yaml -o s.yaml" "s.yaml -o ./s.yaml" "s.yaml -o link.yaml" "s.yaml -o hard.yaml" \
+    "e1.csv" "s.yaml --summary s.yaml" "s.yaml -o out.csv --summary out.csv"; do
+    # shellcheck disable=SC2086
+    (cd "$dir/ow" && exec "$cfii" run $args -q --set time.end=0.01) >"$dir/out" 2>"$dir/err"
+    rc=$?
+    [ "$rc" = 2 ] && grep -q "the scenario itself\|are the same file" "$dir/err" && ok ||
+        bad "run $args: exit $rc: $(cat "$dir/err")"
+done
+[ "$(cat "$dir/ow/s.yaml" | cksum)" = "$sum" ] && [ "$(cat "$dir/ow/e1.csv" | cksum)" = "$sum" ] &&
+    [ ! -e "$dir/ow/out.csv" ] && ok || bad "a refused run wrote something"
+expect 0 "/dev/null for both outputs" "$cfii" run "$dir/ow/s.yaml" -q -o /dev/null --summary /dev/null \
+    --set time.end=0.01
+
 expect 2 "no command" "$cfii"
 expect 2 "unknown command" "$cfii" frobnicate x.yaml
 expect 2 "no scenario" "$cfii" run

@@ -68,6 +68,11 @@ cfii_status cfii_output_names(const char *path, char **final, char **partial, in
 int cfii_output_commit(const char *partial, const char *final);
 
 /* Seconds of a monotonic clock. */
+/* Whether the paths a and b name the same file: the same device and inode
+ * when both exist (never for a character device such as /dev/null, which
+ * takes any number of writers), else the same folder and name. */
+int cfii_same_file(const char *a, const char *b);
+
 double cfii_now(void);
 
 #endif
