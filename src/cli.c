@@ -5,6 +5,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "cfii/cli.h"
 
+#include <errno.h>
 #include <getopt.h>
 #include <signal.h>
 #include <stdio.h>
@@ -226,17 +227,67 @@ static int add_set(char **sets, size_t *n, char *arg)
     return 0;
 }
 
-/* The shard from SLURM's job-array variables, when they are set. */
-static int slurm_shard(int *shard, int *nshard)
+/* SLURM's variable name as a whole number into *v; 0 when it is unset or
+ * empty (*v untouched), 1 when read, -1 when it is not a number. */
+static int slurm_long(const char *name, long *v)
 {
-    const char *id = getenv("SLURM_ARRAY_TASK_ID");
-    if (!id || !*id) return 0;
-    const char *mn = getenv("SLURM_ARRAY_TASK_MIN"), *mx = getenv("SLURM_ARRAY_TASK_MAX");
-    const char *cnt = getenv("SLURM_ARRAY_TASK_COUNT");
-    long i = strtol(id, NULL, 10), lo = mn && *mn ? strtol(mn, NULL, 10) : 0;
-    long n = cnt && *cnt ? strtol(cnt, NULL, 10) : mx && *mx ? strtol(mx, NULL, 10) - lo + 1 : 0;
-    if (n < 1 || i < lo || i - lo >= n) return -1;
-    *shard = (int)(i - lo + 1);
+    const char *s = getenv(name);
+    if (!s || !*s) return 0;
+    char *end;
+    errno = 0;
+    const long x = strtol(s, &end, 10);
+    if (*end || errno) return -1;
+    *v = x;
+    return 1;
+}
+
+/* The shard from SLURM's job-array variables, when SLURM_ARRAY_TASK_ID is
+ * set: the task's place in the array's indices MIN, MIN + STEP, ... MAX
+ * (--array=0-7, --array=1-9:2). 0 when it is unset; -1, with the reason in
+ * why, when the variables are not numbers or the indices not one range with
+ * one step (--array=1,2,5), where the place cannot be told. */
+static int slurm_shard(int *shard, int *nshard, cfii_msg *why)
+{
+    static const char *const names[] = {"SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN",
+                                        "SLURM_ARRAY_TASK_MAX", "SLURM_ARRAY_TASK_STEP",
+                                        "SLURM_ARRAY_TASK_COUNT"};
+    long v[5] = {0, 0, 0, 1, 0};
+    int got[5];
+    for (int k = 0; k < 5; k++)
+        if ((got[k] = slurm_long(names[k], &v[k])) < 0) {
+            cfii_msgf(why, "%s=%s is not a whole number", names[k], getenv(names[k]));
+            return -1;
+        }
+    if (!got[0]) return 0;
+    const long id = v[0], lo = v[1], step = v[3];
+    if (step < 1) {
+        cfii_msgf(why, "SLURM_ARRAY_TASK_STEP=%ld is not a step", step);
+        return -1;
+    }
+    long n = got[4] ? v[4] : got[2] ? (v[2] - lo) / step + 1 : 0;
+    if (n < 1) {
+        cfii_msgf(why,
+                  "SLURM_ARRAY_TASK_ID=%ld, but neither SLURM_ARRAY_TASK_COUNT nor "
+                  "SLURM_ARRAY_TASK_MAX says how many tasks there are",
+                  id);
+        return -1;
+    }
+    if (got[2] && v[2] - lo != (n - 1) * step) {
+        cfii_msgf(why,
+                  "the array's indices %ld to %ld are not %ld tasks %ld apart (an array of a "
+                  "list, such as --array=1,2,5?): its tasks cannot be mapped to shares; use "
+                  "--array=0-%ld, or --shard",
+                  lo, v[2], n, step, n - 1);
+        return -1;
+    }
+    if (id < lo || (id - lo) % step || (id - lo) / step >= n) {
+        cfii_msgf(why,
+                  "SLURM_ARRAY_TASK_ID=%ld is not one of the array's indices %ld, %ld, ... "
+                  "(%ld tasks)",
+                  id, lo, lo + step, n);
+        return -1;
+    }
+    *shard = (int)((id - lo) / step + 1);
     *nshard = (int)n;
     return 1;
 }
@@ -337,9 +388,10 @@ static int cmd_sweep(int ac, char **av)
         goto out;
     }
     if (!nshard) {
-        int got = slurm_shard(&shard, &nshard);
+        cfii_msg why = {{0}};
+        int got = slurm_shard(&shard, &nshard, &why);
         if (got < 0) {
-            rc = usage_error("%s", "SLURM_ARRAY_TASK_ID is outside SLURM_ARRAY_TASK_MIN..MAX");
+            rc = usage_error("%s", why.text);
             goto out;
         }
         if (!got) shard = nshard = 1;

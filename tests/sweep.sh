@@ -58,6 +58,33 @@ done
 "$cfii" merge "$dir/shared" -q && ok || bad "merge shared"
 same "$dir/full/summary.csv" "$dir/shared/summary.csv" && ok || bad "shared merge differs"
 
+# An array with a step (--array=1-7:2): tasks 1, 3, 5, 7 are shares 1 to 4.
+for id in 1 3 5 7; do
+    SLURM_ARRAY_TASK_ID=$id SLURM_ARRAY_TASK_MIN=1 SLURM_ARRAY_TASK_MAX=7 SLURM_ARRAY_TASK_STEP=2 \
+        SLURM_ARRAY_TASK_COUNT=4 "$cfii" sweep "$scn" -d "$dir/stepped" "${axes[@]}" --jobs 1 -q ||
+        bad "slurm stepped task $id"
+done
+[ -e "$dir/stepped/summary-shard-4-of-4.csv" ] && ok || bad "stepped: $(ls "$dir/stepped")"
+"$cfii" merge "$dir/stepped" -q && same "$dir/full/summary.csv" "$dir/stepped/summary.csv" && ok ||
+    bad "stepped merge differs"
+# Indices that are no range with one step (--array=1,2,5), an index not in
+# the array, a variable that is no number: refused, nothing run.
+slurm_refused() {
+    local want=$1
+    shift
+    env "$@" "$cfii" sweep "$scn" -d "$dir/refused" "${axes[@]}" --jobs 1 -q 2>"$dir/err"
+    local rc=$?
+    [ "$rc" = 2 ] && grep -q "$want" "$dir/err" && [ ! -e "$dir/refused/runs" ] && ok ||
+        bad "SLURM $*: exit $rc: $(cat "$dir/err")"
+}
+slurm_refused "cannot be mapped to shares" SLURM_ARRAY_TASK_ID=5 SLURM_ARRAY_TASK_MIN=1 \
+    SLURM_ARRAY_TASK_MAX=5 SLURM_ARRAY_TASK_COUNT=3
+slurm_refused "is not one of the array's indices" SLURM_ARRAY_TASK_ID=4 SLURM_ARRAY_TASK_MIN=1 \
+    SLURM_ARRAY_TASK_MAX=7 SLURM_ARRAY_TASK_STEP=2 SLURM_ARRAY_TASK_COUNT=4
+slurm_refused "SLURM_ARRAY_TASK_ID=abc is not a whole number" SLURM_ARRAY_TASK_ID=abc
+slurm_refused "SLURM_ARRAY_TASK_STEP=x2 is not a whole number" SLURM_ARRAY_TASK_ID=1 \
+    SLURM_ARRAY_TASK_COUNT=2 SLURM_ARRAY_TASK_STEP=x2
+
 # Another sweep in the same directory is refused.
 "$cfii" sweep "$scn" -d "$dir/full" --set time.end=10 --grid controller.defaults.k=4,5 -q 2>"$dir/err"
 [ $? = 2 ] && grep -q "holds another sweep" "$dir/err" && ok || bad "other sweep: $(cat "$dir/err")"

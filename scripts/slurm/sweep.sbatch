@@ -4,7 +4,8 @@
 #   sbatch --array=0-(N-1) scripts/slurm/sweep.sbatch SCENARIO OUTDIR [cfii sweep options...]
 #
 # Every task runs `cfii sweep SCENARIO -d OUTDIR ...`; cfii reads
-# SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_MIN and SLURM_ARRAY_TASK_COUNT and runs
+# SLURM_ARRAY_TASK_ID, _MIN, _MAX, _STEP and _COUNT (an array with a step, such as
+# --array=1-15:2, works too; a list of indices that is no range is refused) and runs
 # only its share, with as many runs at once as the task has CPUs. OUTDIR must
 # be on a file system every node sees; the tasks write their runs into it side
 # by side (one file per run) and each its own summary-shard-I-of-N.csv. A
