@@ -455,6 +455,8 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
                 /* A run dies with the signals the sweep itself catches. */
                 signal(SIGINT, SIG_DFL);
                 signal(SIGTERM, SIG_DFL);
+                signal(SIGHUP, SIG_DFL);
+                signal(SIGPIPE, SIG_DFL);
                 _exit(child_run(d, k, outdir, subnames, nsub, o));
             }
             size_t slot = 0;

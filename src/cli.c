@@ -66,7 +66,7 @@ static const char usage_text[] =
     "Exit status: 0 ok; 1 run complete but an expect bound failed (sweep: a run did not\n"
     "end ok; merge: runs missing or doubled); 2 usage error; 3 invalid scenario; 4 solver\n"
     "failure (partial CSV kept as OUT.partial); 5 I/O error; 6 out of memory; 130 and 143\n"
-    "interrupted by SIGINT or SIGTERM (partial CSV kept).\n";
+    "interrupted by SIGINT or SIGTERM, 129 and 141 by SIGHUP and SIGPIPE (partial CSV kept).\n";
 
 /* cfii's version and the SUNDIALS it was built with (--version, -V). */
 static void print_version(void)
@@ -96,7 +96,11 @@ typedef struct opts {
     int quiet;
 } opts;
 
-/* SIGINT and SIGTERM: set the flag the runs poll; the CLI exits 128 + signal. */
+/* SIGINT, SIGTERM, SIGHUP (a closed terminal or ssh session) and, with
+ * pipe, SIGPIPE: set the flag the runs poll, so that a run stops after a
+ * complete row; the CLI exits 128 + signal. Without pipe (a CSV on standard
+ * output), SIGPIPE ends the process at once, as for any filter whose reader
+ * has gone (`cfii run S -o - | head`): no partial file is involved. */
 static volatile int interrupted;
 
 static void on_signal(int sig)
@@ -104,7 +108,7 @@ static void on_signal(int sig)
     interrupted = sig;
 }
 
-static void catch_signals(void)
+static void catch_signals(int pipe)
 {
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
@@ -112,6 +116,8 @@ static void catch_signals(void)
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
+    if (pipe) sigaction(SIGPIPE, &sa, NULL);
 }
 
 static int exit_status(cfii_status rc)
@@ -189,7 +195,7 @@ static int cmd_run(const opts *o)
         free(csv);
         return usage_error("%s", clash.text);
     }
-    catch_signals();
+    catch_signals(strcmp(csv, "-") != 0);
     run_opts ro = {csv, o->summary, CFII_VERSION, stderr, !o->quiet && isatty(2), &interrupted};
     run_outcome res;
     run_file(o->scenario, o->sets, o->nsets, &ro, &res);
@@ -433,7 +439,7 @@ static int cmd_sweep(int ac, char **av)
     for (size_t j = 0; j < s->nsub; j++)
         names[j] = s->subs[j].name;
     bt_result res;
-    catch_signals();
+    catch_signals(1);
     bo.stop = &interrupted;
     rc = bt_sweep(d, dir, names, s->nsub, &bo, &res, &msg);
     free(names);

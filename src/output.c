@@ -179,15 +179,17 @@ static void *writer_main(void *arg)
     return NULL;
 }
 
-/* Starts the writer's thread; returns 0 or an errno. SIGINT and SIGTERM,
- * which stop a run after its current row, stay the run's thread's; a
- * SIGPIPE of the writer's ends the process as before. */
+/* Starts the writer's thread; returns 0 or an errno. SIGINT, SIGTERM and
+ * SIGHUP, which stop a run after its current row, stay the run's thread's;
+ * a SIGPIPE of the writer's (a CSV on standard output whose reader is gone)
+ * ends the process as before. */
 static int writer_launch(writer *w)
 {
     sigset_t all, old;
     sigemptyset(&all);
     sigaddset(&all, SIGINT);
     sigaddset(&all, SIGTERM);
+    sigaddset(&all, SIGHUP);
     pthread_sigmask(SIG_BLOCK, &all, &old);
     const int e = pthread_create(&w->thread, NULL, writer_main, w);
     pthread_sigmask(SIG_SETMASK, &old, NULL);

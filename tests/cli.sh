@@ -148,10 +148,11 @@ expect 4 "signal not finite at a row, no CSV" "$cfii" run "$src/tests/data/nan-a
 grep -q "a signal is not finite at t = 1.5" "$dir/err" && ok || bad "message: $(cat "$dir/err")"
 python3 -c "import json,sys; d=json.load(open(sys.argv[1])); assert d['rows'] == 150, d" "$dir/nan.json" && ok || bad "summary rows without a CSV"
 
-# Interrupted runs: SIGINT and SIGTERM stop cleanly, keeping the CSV so far
-# under its partial name (exit 128 + signal); SIGKILL leaves no final name.
+# Interrupted runs: SIGINT, SIGTERM, SIGHUP and SIGPIPE stop cleanly, keeping
+# the CSV so far under its partial name, every row whole (exit 128 + signal);
+# SIGKILL leaves no final name.
 long=(--set time.end=100000 --set time.step=1)
-for sig in INT TERM KILL; do
+for sig in INT TERM HUP PIPE KILL; do
     rm -f "$dir/long.csv" "$dir/long.csv.partial"
     "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/long.csv" -q "${long[@]}" 2>"$dir/err" &
     pid=$!
