@@ -186,6 +186,8 @@ static int cmd_run(const opts *o)
                             : "the CSV's default name, %s, is the scenario itself, which the "
                               "CSV would replace (give -o)",
                   csv);
+    else if (o->summary && !strcmp(o->summary, "-") && !strcmp(csv, "-"))
+        cfii_msgf(&clash, "%s", "the CSV and the summary cannot both go to standard output (-)");
     else if (o->summary && cfii_same_file(o->summary, o->scenario))
         cfii_msgf(&clash, "--summary %s is the scenario itself, which the summary would replace",
                   o->summary);
@@ -330,6 +332,7 @@ static int cmd_sweep(int ac, char **av)
         switch (c) {
         case 'd':
             dir = optarg;
+            if (!*dir) rc = usage_error("%s", "-d needs a folder name, and it is empty");
             break;
         case 'l':
             list = optarg;
@@ -357,6 +360,12 @@ static int cmd_sweep(int ac, char **av)
                 rc = CFII_EUSAGE;
             } else {
                 naxes++;
+                /* One axis per path: a second would replace the first. */
+                for (size_t k = 0; k + 1 < naxes && rc < 0; k++)
+                    if (!strcmp(axes[k].path, axes[naxes - 1].path))
+                        rc = usage_error("%s is swept twice on the command line (--grid or "
+                                         "--random); give its values in one axis",
+                                         axes[k].path);
             }
             break;
         case 'n':
@@ -365,10 +374,13 @@ static int cmd_sweep(int ac, char **av)
                 rc = usage_error("--samples %s: expected a whole number >= 1", optarg);
             break;
         case 'e':
+            errno = 0;
             seed = strtoull(optarg, &end, 10);
             seed_given = 1;
-            if (*end || !*optarg || *optarg == '-')
-                rc = usage_error("--seed %s: expected a whole number >= 0", optarg);
+            if (*end || !*optarg || *optarg == '-' || errno == ERANGE)
+                rc = usage_error("--seed %s: expected a whole number from 0 to "
+                                 "18446744073709551615",
+                                 optarg);
             break;
         case 'j':
             bo.jobs = (int)strtol(optarg, &end, 10);
@@ -536,9 +548,16 @@ int cli_main(int argc, char **argv)
         switch (c) {
         case 'o':
             o.output = optarg;
+            if (!*optarg)
+                rc = usage_error(
+                    "%s", "-o needs a file name (or - for standard output), and it is empty");
             break;
         case 's':
             o.summary = optarg;
+            if (!*optarg)
+                rc = usage_error(
+                    "%s",
+                    "--summary needs a file name (or - for standard output), and it is empty");
             break;
         case 'S': {
             char **parts = NULL, *value = NULL;

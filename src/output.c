@@ -572,10 +572,12 @@ double out_t_reached(const out_run *r)
 cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta, cfii_msg *msg)
 {
     const scn_scenario *s = r->s;
-    int in_place;
-    char *final, *tmp;
-    if (cfii_output_names(path, &final, &tmp, &in_place)) return CFII_ENOMEM;
-    FILE *f = fopen(tmp, "w");
+    /* "-": standard output, as for the CSV. */
+    const int to_stdout = !strcmp(path, "-");
+    int in_place = 1;
+    char *final = NULL, *tmp = NULL;
+    if (!to_stdout && cfii_output_names(path, &final, &tmp, &in_place)) return CFII_ENOMEM;
+    FILE *f = to_stdout ? stdout : fopen(tmp, "w");
     if (!f) {
         cfii_msgf(msg, "cannot write %s: %s", tmp, strerror(errno));
         free(tmp);
@@ -661,9 +663,10 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
     }
     fprintf(f, "}\n}\n");
     int bad = ferror(f);
-    bad |= fclose(f) != 0;
+    bad |= (to_stdout ? fflush(f) : fclose(f)) != 0;
     if (bad || (!in_place && cfii_output_commit(tmp, final))) {
-        cfii_msgf(msg, "cannot write %s: %s", path, strerror(errno));
+        cfii_msgf(msg, "cannot write %s: %s", to_stdout ? "the summary to standard output" : path,
+                  strerror(errno));
         if (!in_place) remove(tmp);
         free(tmp);
         free(final);

@@ -90,6 +90,19 @@ done
 expect 0 "/dev/null for both outputs" "$cfii" run "$dir/ow/s.yaml" -q -o /dev/null --summary /dev/null \
     --set time.end=0.01
 
+# --summary - is standard output, as -o - is; not both; empty names refused.
+(cd "$dir" && "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/s.csv" --summary - \
+    --set time.end=0.1 >"$dir/out" 2>"$dir/err") && ok || bad "--summary -: $(cat "$dir/err")"
+python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['rows'] == 11" "$dir/out" && ok ||
+    bad "--summary - printed no summary: $(head -c 300 "$dir/out")"
+[ -e "$dir/-" ] && bad "--summary - wrote a file named -" || ok
+expect 2 "-o - and --summary -" "$cfii" run "$src/scenarios/example1.yaml" -o - --summary -
+grep -q "cannot both go to standard output" "$dir/err" && ok || bad "both -: $(cat "$dir/err")"
+expect 2 "-o ''" "$cfii" run "$src/scenarios/example1.yaml" -o ""
+grep -q "^cfii: -o needs a file name" "$dir/err" && ok || bad "-o '': $(cat "$dir/err")"
+expect 2 "--summary ''" "$cfii" run "$src/scenarios/example1.yaml" --summary ""
+grep -q "^cfii: --summary needs a file name" "$dir/err" && ok || bad "--summary '': $(cat "$dir/err")"
+
 expect 2 "no command" "$cfii"
 expect 2 "unknown command" "$cfii" frobnicate x.yaml
 expect 2 "no scenario" "$cfii" run

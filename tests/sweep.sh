@@ -85,6 +85,23 @@ slurm_refused "SLURM_ARRAY_TASK_ID=abc is not a whole number" SLURM_ARRAY_TASK_I
 slurm_refused "SLURM_ARRAY_TASK_STEP=x2 is not a whole number" SLURM_ARRAY_TASK_ID=1 \
     SLURM_ARRAY_TASK_COUNT=2 SLURM_ARRAY_TASK_STEP=x2
 
+# An empty -d, a seed past 2^64 - 1 and a path swept twice are refused.
+sweep_refused() {
+    local want=$1
+    shift
+    "$cfii" sweep "$scn" "$@" --set time.end=0.1 -q 2>"$dir/err"
+    local rc=$?
+    [ "$rc" = 2 ] && grep -q -- "$want" "$dir/err" && [ ! -e "$dir/never" ] && ok ||
+        bad "sweep $*: exit $rc: $(cat "$dir/err")"
+}
+sweep_refused "-d needs a folder name" -d "" --grid controller.defaults.k=4,5
+sweep_refused "expected a whole number from 0 to 18446744073709551615" -d "$dir/never" \
+    --random plant.states.x11.init=0.5:1.5 --samples 2 --seed 18446744073709551616
+sweep_refused "controller.defaults.k is swept twice" -d "$dir/never" \
+    --grid controller.defaults.k=4,5 --grid controller.defaults.k=6
+"$cfii" sweep "$scn" -d "$dir/maxseed" --random plant.states.x11.init=0.5:1.5 \
+    --samples 2 --seed 18446744073709551615 --set time.end=0.1 -q 2>/dev/null && ok || bad "the largest seed"
+
 # Another sweep in the same directory is refused.
 "$cfii" sweep "$scn" -d "$dir/full" --set time.end=10 --grid controller.defaults.k=4,5 -q 2>"$dir/err"
 [ $? = 2 ] && grep -q "holds another sweep" "$dir/err" && ok || bad "other sweep: $(cat "$dir/err")"
