@@ -315,6 +315,37 @@ static int row_failed(const char *row, size_t status_field)
     return failed;
 }
 
+/* Whether run k's row file holds a finished run: one line of nfields
+ * fields, the header's count, opening with the run's id, whose status is
+ * not the transient "io error" (a full disk, say). An empty, cut or foreign
+ * row, or one of an I/O error, is run again on resume. */
+static int row_finished(const char *rp, const sw_def *d, size_t k, size_t nfields)
+{
+    char *row = read_line(rp);
+    if (!row) return 0;
+    char *f[4096], id[32];
+    const size_t n = split_row(row, f, 4096), sf = 1 + sw_ncolumns(d);
+    sw_run_id(d, k, id, sizeof id);
+    const int done = n == nfields && n > sf && !strcmp(f[0], id) && strcmp(f[sf], "io error");
+    for (size_t i = 0; i < n; i++)
+        free(f[i]);
+    free(row);
+    return done;
+}
+
+/* Whether the folder runs holds any row file. */
+static int has_rows(const char *runs)
+{
+    DIR *dir = opendir(runs);
+    int found = 0;
+    for (struct dirent *e; dir && !found && (e = readdir(dir));) {
+        const size_t len = strlen(e->d_name);
+        found = len > 4 && !strcmp(e->d_name + len - 4, ".row");
+    }
+    if (dir) closedir(dir);
+    return found;
+}
+
 static cfii_status write_summary(const sw_def *d, const char *outdir, const char *hdr,
                                  const bt_opts *o, bt_result *res, cfii_msg *msg)
 {
@@ -398,6 +429,20 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
             rc = CFII_EUSAGE;
             goto out;
         }
+    } else if (!access(defp, F_OK)) {
+        cfii_msgf(msg,
+                  "%s is not a sweep definition that cfii wrote (damaged?), so the runs in %s "
+                  "belong to an unknown sweep: use another directory",
+                  defp, outdir);
+        rc = CFII_EUSAGE;
+        goto out;
+    } else if (has_rows(runs)) {
+        cfii_msgf(msg,
+                  "%s holds the rows of runs but no sweep.def, so the sweep they belong to is "
+                  "unknown: use another directory",
+                  outdir);
+        rc = CFII_EUSAGE;
+        goto out;
     } else {
         sbuf b = {0};
         char line[200];
@@ -417,14 +462,17 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
     if (!(pids = calloc((size_t)jobs, sizeof *pids)) ||
         !(pidk = calloc((size_t)jobs, sizeof *pidk)))
         goto out;
+    char *hf[4096];
+    const size_t nfields = split_row(hdr, hf, 4096);
+    for (size_t i = 0; i < nfields; i++)
+        free(hf[i]);
     for (size_t k = 0; k < d->nruns; k++) {
         if (!sw_in_shard(k, o->shard, o->nshard)) continue;
         res->total++;
         char rp[4096];
         row_path(outdir, d, k, ".row", rp, sizeof rp);
         if (o->fresh) remove(rp);
-        struct stat st;
-        if (!o->fresh && !stat(rp, &st))
+        if (!o->fresh && row_finished(rp, d, k, nfields))
             res->skipped++;
         else
             todo[ntodo++] = k;

@@ -102,6 +102,32 @@ sweep_refused "controller.defaults.k is swept twice" -d "$dir/never" \
 "$cfii" sweep "$scn" -d "$dir/maxseed" --random plant.states.x11.init=0.5:1.5 \
     --samples 2 --seed 18446744073709551615 --set time.end=0.1 -q 2>/dev/null && ok || bad "the largest seed"
 
+# Resume reruns what is not a finished run: an empty row, a cut row, a row
+# of another run's id, and a row of an I/O error (a disk that was full);
+# the resumed summary is the full one.
+cp -r "$dir/full" "$dir/damaged"
+rm "$dir/damaged/summary.csv"
+: >"$dir/damaged/runs/r0001.row"
+head -c 20 "$dir/full/runs/r0002.row" >"$dir/damaged/runs/r0002.row"
+sed 's/^r0003,/r0009,/' "$dir/full/runs/r0003.row" >"$dir/damaged/runs/r0003.row"
+sed 's/,ok,/,io error,/' "$dir/full/runs/r0005.row" >"$dir/damaged/runs/r0005.row"
+"$cfii" sweep "$scn" -d "$dir/damaged" "${axes[@]}" --jobs 2 2>"$dir/err" && ok || bad "resume damaged: $(cat "$dir/err")"
+grep -q "4 ran now, 12 were done already" "$dir/err" && ok || bad "damaged rows not rerun: $(cat "$dir/err")"
+same "$dir/full/summary.csv" "$dir/damaged/summary.csv" && ok || bad "resumed damaged summary differs"
+
+# A folder whose sweep.def is gone or damaged holds rows of an unknown
+# sweep: refused, even for the same sweep, and nothing is run.
+cp -r "$dir/full" "$dir/nodef"
+rm "$dir/nodef/sweep.def"
+"$cfii" sweep "$scn" -d "$dir/nodef" --set time.end=10 --grid controller.defaults.eps=1.5,2 -q 2>"$dir/err"
+[ $? = 2 ] && grep -q "holds the rows of runs but no sweep.def" "$dir/err" && ok || bad "no sweep.def: $(cat "$dir/err")"
+cp -r "$dir/full" "$dir/baddef"
+echo "garbage" >"$dir/baddef/sweep.def"
+"$cfii" sweep "$scn" -d "$dir/baddef" "${axes[@]}" -q 2>"$dir/err"
+[ $? = 2 ] && grep -q "is not a sweep definition that cfii wrote" "$dir/err" && ok || bad "bad sweep.def: $(cat "$dir/err")"
+[ "$(cat "$dir/baddef/sweep.def")" = garbage ] && cmp -s "$dir/full/runs/r0000.row" "$dir/nodef/runs/r0000.row" && ok ||
+    bad "a refused sweep changed its folder"
+
 # Another sweep in the same directory is refused.
 "$cfii" sweep "$scn" -d "$dir/full" --set time.end=10 --grid controller.defaults.k=4,5 -q 2>"$dir/err"
 [ $? = 2 ] && grep -q "holds another sweep" "$dir/err" && ok || bad "other sweep: $(cat "$dir/err")"
