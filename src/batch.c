@@ -533,7 +533,10 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
         char rp[4096];
         row_path(outdir, d, k, ".row", rp, sizeof rp);
         char *row = read_line(rp);
-        if (!row && stopping) continue; /* ended by the interruption: not a result */
+        /* Ended by the interruption (the sweep's own SIGTERM, or a signal to
+         * the whole process group, whose handler has run by now): not a
+         * result, and run again on resume. */
+        if (!row && (stopping || (o->stop && *o->stop))) continue;
         if (!row) {
             /* The run's process died without a result: record that. */
             char why[128];

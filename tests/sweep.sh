@@ -102,6 +102,24 @@ sweep_refused "controller.defaults.k is swept twice" -d "$dir/never" \
 "$cfii" sweep "$scn" -d "$dir/maxseed" --random plant.states.x11.init=0.5:1.5 \
     --samples 2 --seed 18446744073709551615 --set time.end=0.1 -q 2>/dev/null && ok || bad "the largest seed"
 
+# SIGTERM to the whole process group (a terminal's Ctrl-C, scancel,
+# timeout): the runs it ends are unfinished, not crashed, and a resume
+# gives the full summary. Three tries, each killed after 3 finished runs.
+for try in 1 2 3; do
+    rm -rf "$dir/group"
+    setsid "$cfii" sweep "$scn" -d "$dir/group" "${axes[@]}" --jobs 2 -q 2>/dev/null &
+    pid=$!
+    for _ in $(seq 400); do
+        [ "$(ls "$dir/group/runs" 2>/dev/null | grep -c '\.row$')" -ge 3 ] && break
+        sleep 0.01
+    done
+    kill -TERM -- -"$pid" 2>/dev/null
+    wait "$pid"
+    grep -q -l crashed "$dir/group/runs/"*.row 2>/dev/null && bad "try $try: a run recorded as crashed" || ok
+    "$cfii" sweep "$scn" -d "$dir/group" "${axes[@]}" --jobs 2 -q 2>"$dir/err" && ok || bad "resume: $(cat "$dir/err")"
+    same "$dir/full/summary.csv" "$dir/group/summary.csv" && ok || bad "try $try: resumed summary differs"
+done
+
 # Resume reruns what is not a finished run: an empty row, a cut row, a row
 # of another run's id, and a row of an I/O error (a disk that was full);
 # the resumed summary is the full one.
