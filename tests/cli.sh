@@ -184,5 +184,18 @@ for sig in INT TERM HUP PIPE KILL; do
     fi
 done
 ls "$dir" | grep -q "tmp" && bad "temporary files left: $(ls "$dir")" || ok
+# The summary of an interrupted run is whole, under its final name, and
+# says so (status and t_reached); the CSV is not under its final name.
+rm -f "$dir/long.csv" "$dir/long.csv.partial"
+"$cfii" run "$src/scenarios/example1.yaml" -o "$dir/long.csv" --summary "$dir/long.json" -q "${long[@]}" 2>"$dir/err" &
+pid=$!
+for _ in $(seq 100); do [ "$( { wc -l <"$dir/long.csv.partial"; } 2>/dev/null || echo 0)" -ge 3 ] && break; sleep 0.05; done
+kill -TERM "$pid"
+wait "$pid"
+python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d['status'] == 'interrupted' and 0 < d['t_reached'] < d['t_end'], d['status']" "$dir/long.json" &&
+    [ ! -e "$dir/long.csv" ] && [ ! -e "$dir/long.json.partial" ] && ok || bad "interrupted run's summary"
 
 finish
