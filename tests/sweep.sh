@@ -20,15 +20,21 @@ head -n 1 "$dir/full/summary.csv" | grep -q '^run,controller.defaults.k,controll
 # The paper's point (k = 5, eps = 1.5) is run r0004 and has its residual.
 grep -q '^r0004,5,1.5,ok,10,' "$dir/full/summary.csv" && ok || bad "r0004: $(grep ^r0004 "$dir/full/summary.csv")"
 
+# kill_group_after DIR N SIGNAL: the sweep into DIR in a process group of
+# its own, SIGNAL to the whole group once N runs have finished.
+kill_group_after() {
+    setsid "$cfii" sweep "$scn" -d "$1" "${axes[@]}" --jobs 2 -q 2>/dev/null &
+    local pid=$!
+    for _ in $(seq 1000); do
+        [ "$(ls "$1/runs" 2>/dev/null | grep -c '\.row$')" -ge "$2" ] && break
+        sleep 0.01
+    done
+    kill -"$3" -- -"$pid" 2>/dev/null
+    wait "$pid" 2>/dev/null
+}
+
 # Kill part-way with SIGKILL (the whole process group), then resume.
-setsid "$cfii" sweep "$scn" -d "$dir/killed" "${axes[@]}" --jobs 2 -q &
-pid=$!
-for _ in $(seq 200); do
-    [ "$(ls "$dir/killed/runs" 2>/dev/null | grep -c '\.row$')" -ge 5 ] && break
-    sleep 0.05
-done
-kill -KILL -- -"$pid" 2>/dev/null
-wait "$pid" 2>/dev/null
+kill_group_after "$dir/killed" 5 KILL
 done_before=$(ls "$dir/killed/runs" | grep -c '\.row$')
 [ "$done_before" -ge 5 ] && [ "$done_before" -lt 16 ] && ok || bad "killed after $done_before runs"
 [ -e "$dir/killed/summary.csv" ] && bad "a summary exists after the kill" || ok
@@ -107,14 +113,7 @@ sweep_refused "controller.defaults.k is swept twice" -d "$dir/never" \
 # gives the full summary. Three tries, each killed after 3 finished runs.
 for try in 1 2 3; do
     rm -rf "$dir/group"
-    setsid "$cfii" sweep "$scn" -d "$dir/group" "${axes[@]}" --jobs 2 -q 2>/dev/null &
-    pid=$!
-    for _ in $(seq 400); do
-        [ "$(ls "$dir/group/runs" 2>/dev/null | grep -c '\.row$')" -ge 3 ] && break
-        sleep 0.01
-    done
-    kill -TERM -- -"$pid" 2>/dev/null
-    wait "$pid"
+    kill_group_after "$dir/group" 3 TERM
     grep -q -l crashed "$dir/group/runs/"*.row 2>/dev/null && bad "try $try: a run recorded as crashed" || ok
     "$cfii" sweep "$scn" -d "$dir/group" "${axes[@]}" --jobs 2 -q 2>"$dir/err" && ok || bad "resume: $(cat "$dir/err")"
     same "$dir/full/summary.csv" "$dir/group/summary.csv" && ok || bad "try $try: resumed summary differs"
