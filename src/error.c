@@ -7,6 +7,7 @@
 #include "cfii/error.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -115,6 +116,33 @@ cfii_status cfii_output_names(const char *path, char **final, char **partial, in
     *partial = p;
     *in_place = direct;
     return CFII_OK;
+}
+
+FILE *cfii_output_temp(const char *partial, char **tmp)
+{
+    char pid[32];
+    snprintf(pid, sizeof pid, ".%ld", (long)getpid());
+    char *name = cfii_join(partial, "", pid);
+    if (!name) {
+        errno = ENOMEM;
+        return NULL;
+    }
+    int fd = open(name, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && errno == EEXIST && !unlink(name))
+        fd = open(name, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+    if (!f) {
+        const int e = errno;
+        if (fd >= 0) {
+            close(fd);
+            unlink(name);
+        }
+        free(name);
+        errno = e;
+        return NULL;
+    }
+    *tmp = name;
+    return f;
 }
 
 int cfii_output_commit(const char *partial, const char *final)

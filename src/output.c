@@ -85,6 +85,7 @@ struct out_run {
     int to_stdout;
     int in_place; /* the CSV is a device or FIFO: no .partial, no rename */
     char *final_name, *partial_name;
+    char *tmp_name; /* the file being written: partial_name + "." + pid (cfii_output_temp) */
     int committed;
     metrics *met; /* per subsystem */
     cl_subinfo *info;
@@ -103,7 +104,7 @@ struct out_run {
 /* The CSV's name in messages: the file it is being written to, or stdout. */
 static const char *csv_label(const out_run *r)
 {
-    return r->partial_name ? r->partial_name : "stdout";
+    return r->tmp_name ? r->tmp_name : r->partial_name ? r->partial_name : "stdout";
 }
 
 static cfii_status take_row(struct out_run *r, cl_model *m, double *row, double t, const double *y,
@@ -339,7 +340,9 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
     } else if (csv_path) {
         if ((rc = cfii_output_names(csv_path, &r->final_name, &r->partial_name, &r->in_place)))
             goto out;
-        if (!(r->f = fopen(r->partial_name, "w"))) {
+        r->f = r->in_place ? fopen(r->partial_name, "w")
+                           : cfii_output_temp(r->partial_name, &r->tmp_name);
+        if (!r->f) {
             cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(errno));
             rc = CFII_EIO;
             goto out;
@@ -463,7 +466,7 @@ cfii_status out_check_expect(const out_run *r, FILE *err)
 const char *out_csv_name(const out_run *r)
 {
     if (!r || r->to_stdout) return NULL;
-    return r->committed ? r->final_name : r->partial_name;
+    return r->committed ? r->final_name : r->tmp_name ? r->tmp_name : r->partial_name;
 }
 
 cfii_status out_close(out_run *r, out_end how, cfii_msg *msg)
@@ -501,15 +504,20 @@ cfii_status out_close(out_run *r, out_end how, cfii_msg *msg)
         return rc;
     }
     if (how == OUT_COMMIT) {
-        if (cfii_output_commit(r->partial_name, r->final_name)) {
-            cfii_msgf(msg, "cannot rename %s to %s: %s", r->partial_name, r->final_name,
+        if (cfii_output_commit(r->tmp_name, r->final_name)) {
+            cfii_msgf(msg, "cannot rename %s to %s: %s", r->tmp_name, r->final_name,
                       strerror(errno));
-            remove(r->partial_name);
+            remove(r->tmp_name);
             return CFII_EIO;
         }
         r->committed = 1;
     } else if (how == OUT_DISCARD) {
-        remove(r->partial_name);
+        remove(r->tmp_name);
+    } else if (!rename(r->tmp_name, r->partial_name)) {
+        /* The rows so far, under NAME.partial (a link there is replaced,
+         * not followed). */
+        free(r->tmp_name);
+        r->tmp_name = NULL;
     }
     return rc;
 }
@@ -575,12 +583,12 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
     /* "-": standard output, as for the CSV. */
     const int to_stdout = !strcmp(path, "-");
     int in_place = 1;
-    char *final = NULL, *tmp = NULL;
-    if (!to_stdout && cfii_output_names(path, &final, &tmp, &in_place)) return CFII_ENOMEM;
-    FILE *f = to_stdout ? stdout : fopen(tmp, "w");
+    char *final = NULL, *partial = NULL, *tmp = NULL;
+    if (!to_stdout && cfii_output_names(path, &final, &partial, &in_place)) return CFII_ENOMEM;
+    FILE *f = to_stdout ? stdout : in_place ? fopen(partial, "w") : cfii_output_temp(partial, &tmp);
     if (!f) {
-        cfii_msgf(msg, "cannot write %s: %s", tmp, strerror(errno));
-        free(tmp);
+        cfii_msgf(msg, "cannot write %s: %s", partial, strerror(errno));
+        free(partial);
         free(final);
         return CFII_EIO;
     }
@@ -669,10 +677,12 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
                   strerror(errno));
         if (!in_place) remove(tmp);
         free(tmp);
+        free(partial);
         free(final);
         return CFII_EIO;
     }
     free(tmp);
+    free(partial);
     free(final);
     return CFII_OK;
 }
@@ -683,11 +693,12 @@ void out_free(out_run *r)
     writer_stop(r);
     if (r->f && !r->to_stdout) {
         fclose(r->f);
-        if (!r->in_place) remove(r->partial_name);
+        if (!r->in_place) remove(r->tmp_name);
     }
     free(r->fbuf);
     free(r->final_name);
     free(r->partial_name);
+    free(r->tmp_name);
     free(r->sel);
     free(r->row);
     free(r->met);

@@ -103,6 +103,28 @@ grep -q "^cfii: -o needs a file name" "$dir/err" && ok || bad "-o '': $(cat "$di
 expect 2 "--summary ''" "$cfii" run "$src/scenarios/example1.yaml" --summary ""
 grep -q "^cfii: --summary needs a file name" "$dir/err" && ok || bad "--summary '': $(cat "$dir/err")"
 
+# A symbolic link at OUT.partial is never followed: the file it names is
+# untouched, and OUT (complete) or OUT.partial (interrupted) is a file of
+# its own.
+echo "not cfii's" >"$dir/victim"
+ln -s "$dir/victim" "$dir/sl.csv.partial"
+expect 0 "a link at the partial name" "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/sl.csv" \
+    --summary "$dir/sl.json" --set time.end=0.1
+[ "$(cat "$dir/victim")" = "not cfii's" ] && [ -f "$dir/sl.csv" ] && [ ! -L "$dir/sl.csv" ] &&
+    [ "$(wc -l <"$dir/sl.csv")" = 12 ] && ok || bad "the link at sl.csv.partial was followed"
+ln -s "$dir/victim" "$dir/sl.json.partial"
+"$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/sl2.csv" --summary "$dir/sl.json" \
+    --set time.end=0.1 && [ "$(cat "$dir/victim")" = "not cfii's" ] && ok ||
+    bad "the link at sl.json.partial was followed"
+# Two runs with the same -o at once each write a file of their own: both
+# end well, and the CSV is one whole run's.
+"$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/twice.csv" --set time.end=20 &
+p1=$!
+"$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/twice.csv" --set time.end=20 &
+p2=$!
+wait "$p1" && wait "$p2" && [ "$(wc -l <"$dir/twice.csv")" = 2002 ] &&
+    ! ls "$dir" | grep -q "twice.csv.partial" && ok || bad "two runs on one -o: $(ls "$dir" | grep twice)"
+
 expect 2 "no command" "$cfii"
 expect 2 "unknown command" "$cfii" frobnicate x.yaml
 expect 2 "no scenario" "$cfii" run
@@ -169,14 +191,21 @@ for sig in INT TERM HUP PIPE KILL; do
     rm -f "$dir/long.csv" "$dir/long.csv.partial"
     "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/long.csv" -q "${long[@]}" 2>"$dir/err" &
     pid=$!
-    for _ in $(seq 100); do [ "$( { wc -l <"$dir/long.csv.partial"; } 2>/dev/null || echo 0)" -ge 3 ] && break; sleep 0.05; done
+    # The run's own file, long.csv.partial.PID, until it ends.
+    for _ in $(seq 100); do [ "$( { cat "$dir"/long.csv.partial.* | wc -l; } 2>/dev/null || echo 0)" -ge 3 ] && break; sleep 0.05; done
     kill -"$sig" "$pid"
     wait "$pid"
     rc=$?
     want=$((128 + $(kill -l "$sig")))
     [ "$rc" = "$want" ] && ok || bad "SIG$sig: exit $rc, want $want: $(cat "$dir/err")"
     [ -e "$dir/long.csv" ] && bad "SIG$sig: the final name exists" || ok
-    [ -s "$dir/long.csv.partial" ] && ok || bad "SIG$sig: no partial CSV"
+    if [ "$sig" = KILL ]; then
+        [ -s "$dir/long.csv.partial.$pid" ] && ok || bad "SIGKILL: no partial CSV: $(ls "$dir")"
+        rm -f "$dir/long.csv.partial.$pid"
+    else
+        [ -s "$dir/long.csv.partial" ] && [ ! -e "$dir/long.csv.partial.$pid" ] && ok ||
+            bad "SIG$sig: no partial CSV: $(ls "$dir")"
+    fi
     if [ "$sig" != KILL ]; then
         grep -q "interrupted at t = " "$dir/err" && grep -q "long.csv.partial" "$dir/err" && ok || bad "SIG$sig message: $(cat "$dir/err")"
         # every row of the partial file is complete
@@ -189,7 +218,7 @@ ls "$dir" | grep -q "tmp" && bad "temporary files left: $(ls "$dir")" || ok
 rm -f "$dir/long.csv" "$dir/long.csv.partial"
 "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/long.csv" --summary "$dir/long.json" -q "${long[@]}" 2>"$dir/err" &
 pid=$!
-for _ in $(seq 100); do [ "$( { wc -l <"$dir/long.csv.partial"; } 2>/dev/null || echo 0)" -ge 3 ] && break; sleep 0.05; done
+for _ in $(seq 100); do [ "$( { cat "$dir"/long.csv.partial.* | wc -l; } 2>/dev/null || echo 0)" -ge 3 ] && break; sleep 0.05; done
 kill -TERM "$pid"
 wait "$pid"
 python3 -c "

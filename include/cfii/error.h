@@ -6,6 +6,7 @@
 #ifndef CFII_ERROR_H
 #define CFII_ERROR_H
 
+#include <stdio.h>
 #include <stddef.h>
 
 /* The value of each status is the process exit code the CLI returns for it. */
@@ -52,11 +53,21 @@ char *cfii_join(const char *a, const char *sep, const char *b);
 
 /* Where an output named path is written. *final: the path itself or, for a
  * symbolic link to a regular file, the file it names (the link stays).
- * *partial: the name it is written under until it is complete, final +
- * ".partial", or final itself, with *in_place 1, when final is not a
+ * *partial: final + ".partial", the name the rows so far are given when
+ * the run stops short (it is written under cfii_output_temp's name of its
+ * own until then), or final itself, with *in_place 1, when final is not a
  * regular file (a device such as /dev/null or /dev/stdout, a FIFO): that is
  * written directly, never renamed over. Both are new strings. */
 cfii_status cfii_output_names(const char *path, char **final, char **partial, int *in_place);
+
+/* Creates a file of this process's own to write an output in, partial +
+ * "." + the process id, exclusively (a symbolic link or a file already
+ * there, left by a dead process of the same id, is removed first, never
+ * followed), with the permissions of a new file. Returns it open for
+ * writing with its name in *tmp (a new string), or NULL with errno set. Two
+ * runs given the same output each write their own file; a symbolic link at
+ * partial is never followed. */
+FILE *cfii_output_temp(const char *partial, char **tmp);
 
 /* Gives the complete output partial its final name: removes final, then
  * renames partial to it. Renaming over an existing file would make ext4
