@@ -118,8 +118,12 @@ cfii_status cfii_output_names(const char *path, char **final, char **partial, in
     return CFII_OK;
 }
 
-FILE *cfii_output_temp(const char *partial, char **tmp)
+FILE *cfii_output_open(const char *partial, int in_place, char **tmp)
 {
+    if (in_place) {
+        *tmp = NULL;
+        return fopen(partial, "w");
+    }
     char pid[32];
     snprintf(pid, sizeof pid, ".%ld", (long)getpid());
     char *name = cfii_join(partial, "", pid);

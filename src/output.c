@@ -85,7 +85,7 @@ struct out_run {
     int to_stdout;
     int in_place; /* the CSV is a device or FIFO: no .partial, no rename */
     char *final_name, *partial_name;
-    char *tmp_name; /* the file being written: partial_name + "." + pid (cfii_output_temp) */
+    char *tmp_name; /* the file being written: partial_name + "." + pid (cfii_output_open) */
     int committed;
     metrics *met; /* per subsystem */
     cl_subinfo *info;
@@ -340,9 +340,7 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
     } else if (csv_path) {
         if ((rc = cfii_output_names(csv_path, &r->final_name, &r->partial_name, &r->in_place)))
             goto out;
-        r->f = r->in_place ? fopen(r->partial_name, "w")
-                           : cfii_output_temp(r->partial_name, &r->tmp_name);
-        if (!r->f) {
+        if (!(r->f = cfii_output_open(r->partial_name, r->in_place, &r->tmp_name))) {
             cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(errno));
             rc = CFII_EIO;
             goto out;
@@ -585,7 +583,7 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
     int in_place = 1;
     char *final = NULL, *partial = NULL, *tmp = NULL;
     if (!to_stdout && cfii_output_names(path, &final, &partial, &in_place)) return CFII_ENOMEM;
-    FILE *f = to_stdout ? stdout : in_place ? fopen(partial, "w") : cfii_output_temp(partial, &tmp);
+    FILE *f = to_stdout ? stdout : cfii_output_open(partial, in_place, &tmp);
     if (!f) {
         cfii_msgf(msg, "cannot write %s: %s", partial, strerror(errno));
         free(partial);
