@@ -20,6 +20,7 @@ case "$suite" in
 bookworm | trixie) ;;
 *) usage "unknown suite '$suite'" ;;
 esac
+[ $# -le 2 ] || usage "too many arguments"
 keep=0
 case "${2:-}" in
 "") ;;
