@@ -562,13 +562,70 @@ static int add_scalar(rd *r, const char *v)
                                     YAML_PLAIN_SCALAR_STYLE);
 }
 
+/* How many mapping values and sequence items refer to node id: more than one
+ * when the node is an anchor's, reached again through an alias. */
+static int refs_to(rd *r, int id)
+{
+    int n = 0;
+    for (yaml_node_t *m = r->doc.nodes.start; m < r->doc.nodes.top; m++) {
+        if (m->type == YAML_MAPPING_NODE) {
+            for (yaml_node_pair_t *p = m->data.mapping.pairs.start; p < m->data.mapping.pairs.top;
+                 p++)
+                n += p->value == id;
+        } else if (m->type == YAML_SEQUENCE_NODE) {
+            for (yaml_node_item_t *it = m->data.sequence.items.start;
+                 it < m->data.sequence.items.top; it++)
+                n += *it == id;
+        }
+    }
+    return n;
+}
+
+/* Copy on write: when the mapping or sequence at *slot is shared through an
+ * alias, *slot gets a copy of its own (of the node only, its members stay
+ * shared until a later step copies them), so that an override changes the
+ * path it names and no other. The copy keeps the original's place in the
+ * file for messages; its id goes to *copy (0 when nothing was copied). */
+static cfii_status unshare(rd *r, int *slot, int *copy)
+{
+    *copy = 0;
+    yaml_node_t *n = node_at(r, *slot);
+    if ((n->type != YAML_MAPPING_NODE && n->type != YAML_SEQUENCE_NODE) || refs_to(r, *slot) < 2)
+        return CFII_OK;
+    int orig = *slot, map = n->type == YAML_MAPPING_NODE;
+    int id = map ? yaml_document_add_mapping(&r->doc, NULL, n->data.mapping.style)
+                 : yaml_document_add_sequence(&r->doc, NULL, n->data.sequence.style);
+    if (!id) return CFII_ENOMEM;
+    n = node_at(r, orig); /* adding a node may have moved the array */
+    size_t len = map ? map_len(n) : seq_len(n);
+    for (size_t i = 0; i < len; i++) {
+        n = node_at(r, orig);
+        int ok = map ? yaml_document_append_mapping_pair(&r->doc, id,
+                                                         n->data.mapping.pairs.start[i].key,
+                                                         n->data.mapping.pairs.start[i].value)
+                     : yaml_document_append_sequence_item(&r->doc, id,
+                                                          n->data.sequence.items.start[i]);
+        if (!ok) return CFII_ENOMEM;
+    }
+    n = node_at(r, orig);
+    node_at(r, id)->start_mark = n->start_mark;
+    node_at(r, id)->end_mark = n->end_mark;
+    *slot = id;
+    *copy = id;
+    return CFII_OK;
+}
+
 /* Applies one override to the document, adding keys that are not there. */
 static cfii_status apply_set(rd *r, int which, const char *arg)
 {
     char **parts = NULL, *value = NULL;
     size_t np = 0;
+    int *copies = NULL; /* ids of the nodes unshare copied, at most one per step */
+    size_t ncopies = 0;
     cfii_status rc = scn_parse_set(arg, &parts, &np, &value, r->msg);
     if (rc) return rc == CFII_EUSAGE ? CFII_ESCENARIO : rc;
+    rc = CFII_ENOMEM;
+    if (!(copies = calloc(np, sizeof *copies))) goto out;
     rc = CFII_ESCENARIO;
     yaml_node_t *root = yaml_document_get_root_node(&r->doc);
     if (!root) {
@@ -633,10 +690,14 @@ static cfii_status apply_set(rd *r, int which, const char *arg)
             *slot = vid; /* slots live in the parent's own array, which adding nodes keeps */
             cur = vid;
         } else {
+            if ((rc = unshare(r, slot, &copies[ncopies]))) goto out;
+            ncopies += copies[ncopies] != 0;
+            rc = CFII_ESCENARIO;
             cur = *slot;
         }
     }
-    /* Mark every node this override created. */
+    /* Mark every node this override created, but for the copies, which are
+     * the file's own nodes. */
     {
         int total = (int)(r->doc.nodes.top - r->doc.nodes.start);
         int *so = realloc(r->set_of, sizeof(int) * (size_t)total);
@@ -646,11 +707,14 @@ static cfii_status apply_set(rd *r, int which, const char *arg)
         }
         for (int i = r->nset_of; i < total; i++)
             so[i] = which + 1;
+        for (size_t i = 0; i < ncopies; i++)
+            so[copies[i] - 1] = 0;
         r->set_of = so;
         r->nset_of = total;
     }
     rc = CFII_OK;
 out:
+    free(copies);
     scn_free_parts(parts, np);
     free(value);
     return rc;

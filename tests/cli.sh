@@ -68,6 +68,25 @@ expect 3 "an assignment in a reference" "$cfii" check "$src/scenarios/example1.y
     --set 'controller.subsystems.0.yr=0.5*sin(t = 0)'
 grep -q "assignment '=' at position 11" "$dir/err" && ok || bad "assignment message: $(cat "$dir/err")"
 
+# --set through a YAML alias changes the path it names, not every node that
+# shares the anchor: the plant's exosystem W is the observer's W by alias
+# here, and setting the plant's must leave the observer's as written (the
+# same output as the file with the alias written out, and the same --set).
+sed -e '0,/W: \[\[0, 1\], \[-1, 0\]\]/s//W: \&w [[0, 1], [-1, 0]]/' \
+    -e '0,/disturbance: {W: \[\[0, 1\], \[-1, 0\]\]/s//disturbance: {W: *w/' \
+    "$src/scenarios/example1.yaml" >"$dir/alias.yaml"
+grep -q 'W: &w' "$dir/alias.yaml" && grep -q 'W: \*w' "$dir/alias.yaml" && ok || bad "alias scenario not made"
+for f in alias example1; do
+    [ $f = alias ] && sc="$dir/alias.yaml" || sc="$src/scenarios/example1.yaml"
+    expect 0 "--set on a node shared by an alias ($f)" "$cfii" run "$sc" -q -o "$dir/$f-set.csv" \
+        --set time.end=2 --set disturbances.d1.W.1.0=-4 --set disturbances.d1.W.0.1=4
+done
+cmp -s "$dir/alias-set.csv" "$dir/example1-set.csv" && ok || bad "--set through an alias changed the alias too"
+expect 0 "--set on a node shared by an alias (the other one)" "$cfii" run "$dir/alias.yaml" -q \
+    -o "$dir/alias-set2.csv" --set time.end=2 --set controller.subsystems.0.channels.1.disturbance.W.0.1=4
+cmp -s "$dir/alias-set2.csv" "$dir/alias-set.csv" && bad "setting the observer's W changed nothing" || ok
+cmp -s "$dir/alias-set2.csv" "$dir/example1-set.csv" && bad "setting the observer's W set the plant's" || ok
+
 # Outputs over the scenario or over each other are refused (exit 2), by
 # name, through a symbolic or a hard link, or by the default name; the
 # scenario is left as it was. /dev/null takes both.
