@@ -8,6 +8,7 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -385,17 +386,104 @@ static cfii_status write_summary(const sw_def *d, const char *outdir, const char
     return CFII_OK;
 }
 
-/* Removes temporary files left by killed runs. */
-static void clean_tmp(const char *runs)
+/* ------------------------------------------------------------ locks
+ *
+ * Several processes may work in one OUTDIR at once: the shards of one sweep
+ * (xargs -P, a SLURM array), or two whole sweeps started by mistake. A run
+ * is worked on by the process that holds the write lock on byte 1 + k of
+ * OUTDIR/sweep.lock (fcntl record locks, which NFS carries across hosts and
+ * the kernel drops when a process dies, however it dies); byte 0 guards
+ * reading and writing sweep.def. Only the holder of run k's lock removes
+ * its temporary files, so one process never deletes another's. */
+
+typedef struct locks {
+    int fd;  /* -1: no locking (the file system has none) */
+    int off; /* set when locking failed: warned once */
+} locks;
+
+/* 0: byte `at` locked; 1: held by another process (or, waiting, a signal
+ * came first); -1: this file system cannot lock (then nothing is locked). */
+static int lock_byte(locks *lk, off_t at, int wait)
+{
+    if (lk->fd < 0) return 0;
+    struct flock fl = {.l_type = F_WRLCK, .l_whence = SEEK_SET, .l_start = at, .l_len = 1};
+    if (!fcntl(lk->fd, wait ? F_SETLKW : F_SETLK, &fl)) return 0;
+    if (errno == EAGAIN || errno == EACCES || errno == EINTR) return 1;
+    return -1;
+}
+
+static void unlock_byte(locks *lk, off_t at)
+{
+    if (lk->fd < 0) return;
+    struct flock fl = {.l_type = F_UNLCK, .l_whence = SEEK_SET, .l_start = at, .l_len = 1};
+    fcntl(lk->fd, F_SETLK, &fl);
+}
+
+static void locks_off(locks *lk, const char *why)
+{
+    if (lk->fd >= 0) close(lk->fd);
+    lk->fd = -1;
+    if (!lk->off)
+        fprintf(stderr,
+                "cfii: warning: cannot lock %s (%s): other cfii processes in this folder "
+                "are not seen, so run one sweep or shard per folder at a time\n",
+                "sweep.lock", why);
+    lk->off = 1;
+}
+
+static void locks_open(locks *lk, const char *outdir)
+{
+    char *p = path_join(outdir, "sweep.lock");
+    lk->fd = p ? open(p, O_RDWR | O_CREAT | O_CLOEXEC, 0644) : -1;
+    lk->off = 0;
+    free(p);
+    if (lk->fd < 0 || lock_byte(lk, 0, 1) < 0)
+        locks_off(lk, strerror(errno));
+    else
+        unlock_byte(lk, 0);
+}
+
+/* Locks run k for this process: 0 locked, 1 another process has it. */
+static int lock_run(locks *lk, size_t k, int wait)
+{
+    int r = lock_byte(lk, (off_t)k + 1, wait);
+    if (r < 0) locks_off(lk, strerror(errno));
+    return r > 0;
+}
+
+/* Run k's file named ID + ext (+ "." + pid when pid > 0) is removed. */
+static void remove_run_file(const char *outdir, const sw_def *d, size_t k, const char *ext,
+                            long pid)
+{
+    char p[4096], e[64];
+    snprintf(e, sizeof e, pid > 0 ? "%s.%ld" : "%s", ext, pid);
+    row_path(outdir, d, k, e, p, sizeof p);
+    remove(p);
+}
+
+/* Removes the temporary files (ID.row.tmp.PID, ID.csv.partial.PID) left in
+ * runs by processes that died (SIGKILL, a node lost): those of runs no
+ * live process holds. Without locks, only those whose PID is not alive on
+ * this machine. */
+static void clean_stale(const char *runs, const sw_def *d, locks *lk)
 {
     DIR *dir = opendir(runs);
     if (!dir) return;
-    for (struct dirent *e; (e = readdir(dir));)
-        if (strstr(e->d_name, ".tmp.") || strstr(e->d_name, ".partial")) {
-            char *p = path_join(runs, e->d_name);
-            if (p) remove(p);
-            free(p);
-        }
+    for (struct dirent *e; (e = readdir(dir));) {
+        const char *nm = e->d_name, *dot = strrchr(nm, '.');
+        if (nm[0] != 'r' || !dot || !(strstr(nm, ".tmp.") || strstr(nm, ".partial."))) continue;
+        char *end;
+        unsigned long long k = strtoull(nm + 1, &end, 10);
+        long pid = strtol(dot + 1, &end, 10);
+        if (end == dot + 1 || *end || k >= d->nruns) continue;
+        int busy = lk->fd >= 0 && lock_run(lk, k, 0);
+        if (lk->fd < 0) busy = pid <= 0 || kill((pid_t)pid, 0) == 0 || errno != ESRCH;
+        if (busy) continue;
+        char *p = path_join(runs, nm);
+        if (p) remove(p);
+        free(p);
+        unlock_byte(lk, (off_t)k + 1);
+    }
     closedir(dir);
 }
 
@@ -406,7 +494,8 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
     char *hdr = NULL, *runs = NULL, *defp = NULL, *old_hdr = NULL, *deftext = NULL;
     size_t *todo = NULL, ntodo = 0;
     pid_t *pids = NULL;
-    size_t *pidk = NULL;
+    size_t *pidk = NULL, *later = NULL, nlater = 0;
+    locks lk = {-1, 0};
     int jobs = o->jobs > 0 ? o->jobs : 1;
     double t0 = cfii_now();
     memset(res, 0, sizeof *res);
@@ -417,7 +506,10 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
         cfii_msgf(msg, "cannot create %s: %s", runs, strerror(errno));
         goto out;
     }
-    /* The directory must hold this sweep, or nothing yet. */
+    locks_open(&lk, outdir);
+    /* The directory must hold this sweep, or nothing yet; byte 0 makes the
+     * reading and the writing of sweep.def one step. */
+    lock_byte(&lk, 0, 1);
     char old_id[65];
     size_t old_runs = 0;
     if (!read_def(outdir, old_id, &old_runs, &old_hdr)) {
@@ -456,9 +548,12 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
             goto out;
         }
     }
-    clean_tmp(runs);
+    unlock_byte(&lk, 0);
+    clean_stale(runs, d, &lk);
     rc = CFII_ENOMEM;
-    if (!(todo = calloc(d->nruns + 1, sizeof *todo))) goto out;
+    if (!(todo = calloc(d->nruns + 1, sizeof *todo)) ||
+        !(later = calloc(d->nruns + 1, sizeof *later)))
+        goto out;
     if (!(pids = calloc((size_t)jobs, sizeof *pids)) ||
         !(pidk = calloc((size_t)jobs, sizeof *pidk)))
         goto out;
@@ -471,7 +566,6 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
         res->total++;
         char rp[4096];
         row_path(outdir, d, k, ".row", rp, sizeof rp);
-        if (o->fresh) remove(rp);
         if (!o->fresh && row_finished(rp, d, k, nfields))
             res->skipped++;
         else
@@ -480,8 +574,8 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
 
     size_t next = 0, active = 0, done = 0;
     rc = CFII_OK;
-    int stopping = 0;
-    while (next < ntodo || active) {
+    int stopping = 0, waiting = 0;
+    while (next < ntodo || active || nlater) {
         if (!stopping && o->stop && *o->stop) {
             /* Interrupted: start nothing more, end the running ones. */
             stopping = 1;
@@ -489,14 +583,33 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
             for (int j = 0; j < jobs; j++)
                 if (pids[j]) kill(pids[j], SIGTERM);
         }
-        while (next < ntodo && active < (size_t)jobs) {
+        while (next < ntodo && active < (size_t)jobs && !(o->stop && *o->stop)) {
             size_t k = todo[next++];
+            /* Another process (a shard, a second sweep) has run k: later.
+             * Once nothing else is left, wait for it. */
+            if (lock_run(&lk, k, waiting && !active)) {
+                later[nlater++] = k;
+                continue;
+            }
+            char rp[4096];
+            row_path(outdir, d, k, ".row", rp, sizeof rp);
+            if (o->fresh && !waiting) {
+                remove(rp);
+            } else if (row_finished(rp, d, k, nfields)) {
+                /* finished meanwhile by another process */
+                unlock_byte(&lk, (off_t)k + 1);
+                res->skipped++;
+                continue;
+            }
+            remove_run_file(outdir, d, k, ".csv.partial", 0); /* an earlier try's */
             fflush(NULL);
             pid_t pid = fork();
             if (pid < 0) {
                 cfii_msgf(msg, "cannot start a run: %s", strerror(errno));
+                unlock_byte(&lk, (off_t)k + 1);
                 rc = CFII_EIO;
                 next = ntodo;
+                nlater = 0;
                 break;
             }
             if (pid == 0) {
@@ -514,7 +627,17 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
             pidk[slot] = k;
             active++;
         }
-        if (!active) break;
+        if (!active) {
+            if (next < ntodo) continue;
+            if (!nlater || stopping || rc) break;
+            /* What is left is other processes' now: take it up again, and
+             * wait for the first of them (a signal ends the wait). */
+            memcpy(todo, later, nlater * sizeof *todo);
+            ntodo = nlater;
+            nlater = next = 0;
+            waiting = 1;
+            continue;
+        }
         int st;
         pid_t pid = waitpid(-1, &st, 0);
         if (pid < 0) {
@@ -530,13 +653,19 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
         active--;
         done++;
         res->ran++;
+        /* What a killed run leaves behind is removed while k is still ours. */
+        remove_run_file(outdir, d, k, ".row.tmp", (long)pid);
+        remove_run_file(outdir, d, k, ".csv.partial", (long)pid);
         char rp[4096];
         row_path(outdir, d, k, ".row", rp, sizeof rp);
         char *row = read_line(rp);
         /* Ended by the interruption (the sweep's own SIGTERM, or a signal to
          * the whole process group, whose handler has run by now): not a
          * result, and run again on resume. */
-        if (!row && (stopping || (o->stop && *o->stop))) continue;
+        if (!row && (stopping || (o->stop && *o->stop))) {
+            unlock_byte(&lk, (off_t)k + 1);
+            continue;
+        }
         if (!row) {
             /* The run's process died without a result: record that. */
             char why[128];
@@ -549,6 +678,7 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
             row = result_row(d, k, NULL, nsub, "crashed", why);
             if (row) write_atomic(rp, row);
         }
+        unlock_byte(&lk, (off_t)k + 1);
         if (row && row_failed(row, 1 + sw_ncolumns(d))) res->failed++;
         free(row);
         if (o->progress) progress_line(res, done, ntodo, t0);
@@ -559,7 +689,6 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
                   "interrupted: the finished runs are kept in %s; rerun the same sweep to "
                   "resume",
                   runs);
-        clean_tmp(runs);
         rc = CFII_EINTR;
         goto out;
     }
@@ -567,6 +696,8 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
     if (!rc) rc = rs;
     res->wall_time = cfii_now() - t0;
 out:
+    if (lk.fd >= 0) close(lk.fd);
+    free(later);
     free(todo);
     free(pids);
     free(pidk);
@@ -669,6 +800,41 @@ cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *n
             snprintf(note, sizeof note, "%s%s", nmissing ? ", " : "", idb);
             if (nmissing++ < 20) sb_add(&missing, note, strlen(note));
         }
+    /* A run that failed for an I/O reason (a full disk) is not a result:
+     * the sweep is not complete until a rerun has run it again. */
+    sbuf ioerr = {0};
+    size_t nioerr = 0;
+    {
+        char *hf[4096];
+        size_t nh = split_row(hdr, hf, 4096), sf = 0;
+        while (sf < nh && strcmp(hf[sf], "status"))
+            sf++;
+        for (size_t i = 0; i < nh; i++)
+            free(hf[i]);
+        for (size_t k = 0; k < n && sf < nh; k++) {
+            if (!rows[k]) continue;
+            char *f[4096];
+            size_t nf = split_row(rows[k], f, sf + 1);
+            int io = nf > sf && !strcmp(f[sf], "io error");
+            for (size_t i = 0; i < nf; i++)
+                free(f[i]);
+            if (!io) continue;
+            char idb[64], note[80];
+            fmt_id(idb, sizeof idb, n, k);
+            snprintf(note, sizeof note, "%s%s", nioerr ? ", " : "", idb);
+            if (nioerr++ < 20) sb_add(&ioerr, note, strlen(note));
+        }
+    }
+    if (nioerr && !nmissing && !ndoubled) {
+        cfii_msgf(msg,
+                  "%zu of the %zu runs failed with an I/O error (%s%s): rerun the sweep (or its "
+                  "shard) to run them again, then merge",
+                  nioerr, n, ioerr.s, nioerr > 20 ? ", ..." : "");
+        free(ioerr.s);
+        rc = CFII_EBOUND;
+        goto out;
+    }
+    free(ioerr.s);
     if (nmissing || ndoubled) {
         cfii_msgf(msg,
                   "the runs do not add up to the sweep of %zu runs:%s%zu missing%s%s%s; %zu "

@@ -600,11 +600,10 @@ static cfii_status unshare(rd *r, int *slot, int *copy)
     size_t len = map ? map_len(n) : seq_len(n);
     for (size_t i = 0; i < len; i++) {
         n = node_at(r, orig);
-        int ok = map ? yaml_document_append_mapping_pair(&r->doc, id,
-                                                         n->data.mapping.pairs.start[i].key,
-                                                         n->data.mapping.pairs.start[i].value)
-                     : yaml_document_append_sequence_item(&r->doc, id,
-                                                          n->data.sequence.items.start[i]);
+        int ok =
+            map ? yaml_document_append_mapping_pair(&r->doc, id, n->data.mapping.pairs.start[i].key,
+                                                    n->data.mapping.pairs.start[i].value)
+                : yaml_document_append_sequence_item(&r->doc, id, n->data.sequence.items.start[i]);
         if (!ok) return CFII_ENOMEM;
     }
     n = node_at(r, orig);

@@ -21,7 +21,8 @@ head -n 1 "$dir/full/summary.csv" | grep -q '^run,controller.defaults.k,controll
 grep -q '^r0004,5,1.5,ok,10,' "$dir/full/summary.csv" && ok || bad "r0004: $(grep ^r0004 "$dir/full/summary.csv")"
 
 # kill_group_after DIR N SIGNAL: the sweep into DIR in a process group of
-# its own, SIGNAL to the whole group once N runs have finished.
+# its own, SIGNAL to the whole group once N runs have finished (or more:
+# what the tests of it assert holds however many).
 kill_group_after() {
     setsid "$cfii" sweep "$scn" -d "$1" "${axes[@]}" --jobs 2 -q 2>/dev/null &
     local pid=$!
@@ -32,16 +33,101 @@ kill_group_after() {
     kill -"$3" -- -"$pid" 2>/dev/null
     wait "$pid" 2>/dev/null
 }
+rows_in() { ls "$1/runs" 2>/dev/null | grep -c '\.row$'; }
+# hold DIR K...: another process holding runs K... of the sweep in DIR (the
+# lock a sweep takes on byte 1 + K of DIR/sweep.lock while it runs K), until
+# release. A sweep cannot run them meanwhile, which makes the point where
+# a sweep stops exact.
+hold() {
+    local d=$1
+    shift
+    mkdir -p "$d"
+    rm -f "$d.held"
+    python3 -c '
+import fcntl, os, sys, time
+fd = os.open(sys.argv[1] + "/sweep.lock", os.O_RDWR | os.O_CREAT, 0o644)
+for k in sys.argv[3:]:
+    fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB, 1, int(k) + 1)
+open(sys.argv[2], "w").close()
+while True:
+    time.sleep(3600)' "$d" "$d.held" "$@" &
+    holder=$!
+    while [ ! -e "$d.held" ] && kill -0 "$holder" 2>/dev/null; do sleep 0.01; done
+}
+release() {
+    kill "$holder" 2>/dev/null
+    wait "$holder" 2>/dev/null
+}
+# wait_rows DIR N PID: until DIR holds N rows, or PID has ended.
+wait_rows() {
+    while [ "$(rows_in "$1")" -lt "$2" ] && kill -0 "$3" 2>/dev/null; do sleep 0.01; done
+}
 
-# Kill part-way with SIGKILL (the whole process group), then resume.
-kill_group_after "$dir/killed" 5 KILL
-done_before=$(ls "$dir/killed/runs" | grep -c '\.row$')
-[ "$done_before" -ge 5 ] && [ "$done_before" -lt 16 ] && ok || bad "killed after $done_before runs"
+# Killed with SIGKILL (the whole process group) at an exact point: runs 8
+# to 15 are held by another process, so the sweep runs 0 to 7 and waits;
+# then resumed, it runs the eight others and gives the same summary.
+hold "$dir/killed" 8 9 10 11 12 13 14 15
+setsid "$cfii" sweep "$scn" -d "$dir/killed" "${axes[@]}" --jobs 2 -q 2>"$dir/err" &
+pid=$!
+wait_rows "$dir/killed" 8 "$pid"
+kill -0 "$pid" 2>/dev/null && ok || bad "the sweep ended with runs held elsewhere: $(cat "$dir/err")"
+kill -KILL -- -"$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+release
+[ "$(rows_in "$dir/killed")" = 8 ] && [ -e "$dir/killed/runs/r0007.row" ] && ok || bad "killed after $(rows_in "$dir/killed") runs"
 [ -e "$dir/killed/summary.csv" ] && bad "a summary exists after the kill" || ok
-"$cfii" sweep "$scn" -d "$dir/killed" "${axes[@]}" --jobs 2 2>"$dir/err" && ok || bad "resume: $(cat "$dir/err")"
-grep -q "were done already" "$dir/err" && ! grep -q " 0 were done already" "$dir/err" && ok || bad "resume skipped nothing: $(cat "$dir/err")"
+# What processes that died leave (a row's and a CSV's temporary files) is
+# removed on resume; a run another process holds is left to it, and its
+# files too, until it lets go: then the sweep runs it itself.
+touch "$dir/killed/runs/r0009.row.tmp.4000000" "$dir/killed/runs/r0009.csv.partial.4000000"
+touch "$dir/killed/runs/r0012.csv.partial.4000001"
+hold "$dir/killed" 12
+"$cfii" sweep "$scn" -d "$dir/killed" "${axes[@]}" --jobs 2 2>"$dir/err" &
+pid=$!
+wait_rows "$dir/killed" 15 "$pid"
+kill -0 "$pid" 2>/dev/null && ok || bad "the resume ended with a run held elsewhere: $(cat "$dir/err")"
+[ ! -e "$dir/killed/runs/r0009.row.tmp.4000000" ] && [ ! -e "$dir/killed/runs/r0009.csv.partial.4000000" ] && ok ||
+    bad "a dead process's temporary files were kept"
+[ -e "$dir/killed/runs/r0012.csv.partial.4000001" ] && [ ! -e "$dir/killed/runs/r0012.row" ] && ok ||
+    bad "a held run's files were touched"
+release
+wait "$pid" && ok || bad "resume: $(cat "$dir/err")"
+grep -q "8 ran now, 8 were done already" "$dir/err" && ok || bad "resume: $(cat "$dir/err")"
 same "$dir/full/summary.csv" "$dir/killed/summary.csv" && ok || bad "resumed summary differs"
 ls "$dir/killed/runs" | grep -q 'tmp' && bad "temporary files left" || ok
+
+# Shards side by side in one folder, at once, keeping their CSVs (the
+# README's xargs pattern): every run ends well, the merge is the full
+# sweep, every CSV is complete, nothing temporary is left.
+keepaxes=(--set time.end=4 --set expect.0.after=1 --set expect.1.after=1 --set expect.0.max_abs=10 --set expect.1.max_abs=10 --grid controller.defaults.k=4,5,6,7 --grid controller.defaults.eps=1.5,1.8,2.1,2.4)
+"$cfii" sweep "$scn" -d "$dir/keepfull" "${keepaxes[@]}" --jobs 2 -q && ok || bad "keep-csv sweep"
+"$cfii" sweep "$scn" -d "$dir/sideby" "${keepaxes[@]}" --shard 1/2 --jobs 1 --keep-csv -q 2>"$dir/err1" &
+p1=$!
+wait_rows "$dir/sideby" 2 "$p1" # the second starts while the first runs
+"$cfii" sweep "$scn" -d "$dir/sideby" "${keepaxes[@]}" --shard 2/2 --jobs 1 --keep-csv -q 2>"$dir/err2" &&
+    wait "$p1" && ok || bad "shards side by side: $(cat "$dir/err1" "$dir/err2")"
+"$cfii" merge "$dir/sideby" -q 2>"$dir/err" && same "$dir/keepfull/summary.csv" "$dir/sideby/summary.csv" && ok ||
+    bad "side-by-side merge: $(cat "$dir/err")"
+[ "$(ls "$dir/sideby/runs" | grep -c '\.csv$')" = 16 ] && ! ls "$dir/sideby/runs" | grep -q 'partial\|tmp' && ok ||
+    bad "side-by-side files: $(ls "$dir/sideby/runs" | tr '\n' ' ')"
+for f in "$dir/sideby/runs/"*.csv; do [ "$(wc -l <"$f")" = 402 ] || bad "$f has $(wc -l <"$f") lines"; done
+# Two whole sweeps at once in one folder: each run is run once, by one of
+# them, and each ends with the full summary.
+"$cfii" sweep "$scn" -d "$dir/twice" "${keepaxes[@]}" --jobs 2 --keep-csv -q 2>"$dir/err1" &
+p1=$!
+wait_rows "$dir/twice" 2 "$p1"
+"$cfii" sweep "$scn" -d "$dir/twice" "${keepaxes[@]}" --jobs 2 --keep-csv -q 2>"$dir/err2" &
+p2=$!
+wait "$p1" && wait "$p2" && ok || bad "two sweeps at once: $(cat "$dir/err1" "$dir/err2")"
+same "$dir/keepfull/summary.csv" "$dir/twice/summary.csv" && ok || bad "two sweeps at once: summary differs"
+[ "$(ls "$dir/twice/runs" | grep -c '\.csv$')" = 16 ] && ! ls "$dir/twice/runs" | grep -q 'partial\|tmp' && ok ||
+    bad "two sweeps' files: $(ls "$dir/twice/runs" | tr '\n' ' ')"
+# merge does not call a sweep complete while a run failed for an I/O reason.
+cp -r "$dir/keepfull" "$dir/ioerr"
+sed -i 's/,ok,/,io error,/' "$dir/ioerr/runs/r0005.row"
+"$cfii" merge -o "$dir/ioerr.csv" "$dir/ioerr" 2>"$dir/err"
+[ $? = 1 ] && grep -q "1 of the 16 runs failed with an I/O error (r0005)" "$dir/err" && [ ! -e "$dir/ioerr.csv" ] && ok ||
+    bad "merge over an I/O error: $(cat "$dir/err")"
 
 # Shards in separate directories, merged.
 for i in 1 2 3; do "$cfii" sweep "$scn" -d "$dir/s$i" "${axes[@]}" --shard "$i/3" --jobs 2 -q || bad "shard $i"; done

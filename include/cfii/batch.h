@@ -7,6 +7,9 @@
  *                    name and renamed, so a crash or a kill loses no finished
  *                    run and leaves no half row
  * OUTDIR/runs/ID.csv the run's CSV, with keep_csv
+ * OUTDIR/sweep.lock  record locks: byte 1 + k is held by the process that
+ *                    runs run k, byte 0 while sweep.def is read or written,
+ *                    so that shards and sweeps can share OUTDIR at once
  * OUTDIR/summary.csv (or summary-shard-I-of-N.csv) the rows of this sweep
  *                    (or shard) in run order, written when it ends
  */
@@ -28,7 +31,7 @@ typedef struct bt_opts {
 
 typedef struct bt_result {
     size_t total;       /* runs in this shard */
-    size_t skipped;     /* already finished before (resume) */
+    size_t skipped;     /* already finished (before, or by another process) */
     size_t ran, failed; /* run now; not ok (all of this shard, old and new) */
     double wall_time;
     char summary[4096]; /* the summary file written */
@@ -40,8 +43,8 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
                      const bt_opts *o, bt_result *res, cfii_msg *msg);
 
 /* Joins the runs of one sweep found in dirs into one summary (out, or
- * dirs[0]/summary.csv). Missing or doubled runs make it fail (CFII_EBOUND,
- * the message lists them) and write nothing. */
+ * dirs[0]/summary.csv). Missing or doubled runs, or a run that ended in an I/O error, make it fail
+ * (CFII_EBOUND, the message lists them) and write nothing. */
 cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *nruns,
                      cfii_msg *msg);
 
