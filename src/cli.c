@@ -158,6 +158,15 @@ static int cmd_check(const opts *o)
         rc = cl_build(s, &m, &msg);
     }
     if (!rc) rc = out_select(m, s, &idx, &n, &msg);
+    /* The initial state, as a run computes it: an input that is not finite
+     * at the start fails here as it would there. */
+    double *y0 = !rc ? malloc(sizeof *y0 * cl_size(m)) : NULL;
+    if (!rc && !y0) {
+        rc = CFII_ENOMEM;
+        cfii_msgf(&msg, "%s", cfii_status_str(rc));
+    }
+    if (!rc) rc = cl_initial(m, y0, &msg);
+    free(y0);
     if (rc)
         fprintf(stderr, "cfii: %s\n", msg.text);
     else if (!o->quiet)
@@ -204,7 +213,9 @@ static int cmd_run(const opts *o)
     cfii_status rc = res.status;
     if (rc == CFII_ESOLVER || rc == CFII_EINTR) {
         fprintf(stderr, "cfii: %s\n", res.msg.text);
-        if (res.csv_name)
+        if (res.csv_complete)
+            fprintf(stderr, "cfii: the CSV was complete before that: %s\n", res.csv_name);
+        else if (res.csv_name)
             fprintf(stderr, "cfii: the samples up to %s are in %s\n",
                     rc == CFII_EINTR ? "the interruption" : "the failure", res.csv_name);
     } else if (rc && rc != CFII_EBOUND) {

@@ -1164,6 +1164,51 @@ out:
     return rc;
 }
 
+/* An input of subsystem b's controller that is not finite at the start
+ * (a reference 1/t at t = 0, a regressor 1/x at x = 0) gives the initial
+ * filter states their non-finite values: named by its place in the file. */
+static cfii_status check_inputs(const cl_model *m, const cl_subsys *b, cfii_msg *msg)
+{
+    const scn_subsystem *sc = b->sc;
+    const scn_expr *bad = NULL;
+    char what[96] = "";
+    double v = 0;
+    if (!isfinite(b->yrv)) {
+        bad = &sc->yr, v = b->yrv;
+        snprintf(what, sizeof what, "yr");
+    } else if (!isfinite(b->yrdv)) {
+        bad = &sc->yr_dot, v = b->yrdv;
+        snprintf(what, sizeof what, "yr_dot");
+    }
+    for (int i = 0; !bad && i < b->ctl.n; i++) {
+        const scn_channel *ch = &sc->ch[i];
+        if (!isfinite(b->x[i])) {
+            bad = &ch->state, v = b->x[i];
+            snprintf(what, sizeof what, "channels[%d].state", i);
+        } else if (!isfinite(b->fv[i])) {
+            bad = &ch->f, v = b->fv[i];
+            snprintf(what, sizeof what, "channels[%d].f", i);
+        }
+        for (int k = 0; !bad && k < ch->q; k++)
+            if (!isfinite(b->phiv[b->ctl.qoff[i] + k])) {
+                bad = &ch->phi[k], v = b->phiv[b->ctl.qoff[i] + k];
+                snprintf(what, sizeof what, "channels[%d].phi[%d]", i, k);
+            }
+    }
+    if (!bad) return CFII_OK;
+    char where[1200];
+    scn_where(m->s, bad->loc, where, sizeof where);
+    cfii_msgf(msg,
+              "%s: subsystem %s: %s = '%s' is %s at the start (t = %g), so the controller's "
+              "initial state is not finite",
+              where, sc->name, what, bad->src,
+              isnan(v) ? "nan"
+              : v > 0  ? "inf"
+                       : "-inf",
+              m->s->t0);
+    return CFII_ESCENARIO;
+}
+
 cfii_status cl_initial(cl_model *m, double *y0, cfii_msg *msg)
 {
     const scn_scenario *s = m->s;
@@ -1177,6 +1222,8 @@ cfii_status cl_initial(cl_model *m, double *y0, cfii_msg *msg)
         cl_subsys *b = &m->subs[j];
         ctl_in in;
         eval_sub_inputs(b, &in);
+        cfii_status rc = check_inputs(m, b, msg);
+        if (rc) return rc;
         ctl_initial(&b->ctl, &in, b->thhat0, b->etahf0, b->sc->chihat0, y0 + b->off);
     }
     if (check_finite(m, s->t0, y0, 0)) {

@@ -149,6 +149,16 @@ FILE *cfii_output_open(const char *partial, int in_place, char **tmp)
     return f;
 }
 
+cfii_status cfii_open_failed(cfii_msg *msg, const char *name)
+{
+    if (errno == EINTR) {
+        cfii_msgf(msg, "interrupted while opening %s", name);
+        return CFII_EINTR;
+    }
+    cfii_msgf(msg, "cannot write %s: %s", name, strerror(errno));
+    return CFII_EIO;
+}
+
 int cfii_output_commit(const char *partial, const char *final)
 {
     if (unlink(final) && errno != ENOENT) return -1;

@@ -341,8 +341,7 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
         if ((rc = cfii_output_names(csv_path, &r->final_name, &r->partial_name, &r->in_place)))
             goto out;
         if (!(r->f = cfii_output_open(r->partial_name, r->in_place, &r->tmp_name))) {
-            cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(errno));
-            rc = CFII_EIO;
+            rc = cfii_open_failed(msg, csv_label(r));
             goto out;
         }
         if ((r->fbuf = malloc(1 << 16))) setvbuf(r->f, r->fbuf, _IOFBF, 1 << 16);
@@ -459,6 +458,11 @@ cfii_status out_check_expect(const out_run *r, FILE *err)
                     x->before);
     }
     return rc;
+}
+
+int out_csv_complete(const out_run *r)
+{
+    return r && r->committed;
 }
 
 const char *out_csv_name(const out_run *r)
@@ -585,10 +589,10 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
     if (!to_stdout && cfii_output_names(path, &final, &partial, &in_place)) return CFII_ENOMEM;
     FILE *f = to_stdout ? stdout : cfii_output_open(partial, in_place, &tmp);
     if (!f) {
-        cfii_msgf(msg, "cannot write %s: %s", partial, strerror(errno));
+        cfii_status rc = cfii_open_failed(msg, partial);
         free(partial);
         free(final);
-        return CFII_EIO;
+        return rc;
     }
     json_ks(f, "{\n  ", "cfii_version", meta->version);
     json_ks(f, ",\n  ", "sundials_version", integ_sundials_version());

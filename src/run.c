@@ -92,6 +92,7 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
         }
     }
     if (out_csv_name(r) && !(out->csv_name = cfii_strdup(out_csv_name(r)))) rc = CFII_ENOMEM;
+    out->csv_complete = out_csv_complete(r);
     if (!rc) rc = rc_bound;
 done:
     if (!out->wall_time) out->wall_time = cfii_now() - w0;

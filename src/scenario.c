@@ -18,6 +18,7 @@
 #include "cfii/scenario.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <nettle/sha2.h>
 #include <stdarg.h>
@@ -25,6 +26,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <unistd.h>
 #include <yaml.h>
 
 #include "cfii/expr.h"
@@ -1579,10 +1581,18 @@ static cfii_status read_root(rd *r, yaml_node_t *root)
 
 /* ------------------------------------------------------------------ load */
 
+/* Reads the whole file, at most SCN_MAX_BYTES of it (a device such as
+ * /dev/zero, or a file that is no scenario, must not fill the memory). A
+ * signal while opening or reading (a FIFO nobody writes) ends the wait:
+ * CFII_EINTR, for the CLI's 128 + signal. */
 static cfii_status read_file(const char *path, unsigned char **buf, size_t *len, cfii_msg *msg)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f) {
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
+        if (errno == EINTR) {
+            cfii_msgf(msg, "%s: interrupted while opening", path);
+            return CFII_EINTR;
+        }
         cfii_msgf(msg, "%s: cannot open: %s", path, strerror(errno));
         return CFII_EIO;
     }
@@ -1592,16 +1602,32 @@ static cfii_status read_file(const char *path, unsigned char **buf, size_t *len,
     if (!b) goto out;
     for (;;) {
         if (n == cap) {
+            if (cap > SCN_MAX_BYTES) {
+                cfii_msgf(msg,
+                          "%s: larger than %d MiB, the most a scenario may hold (is it a "
+                          "scenario?)",
+                          path, SCN_MAX_BYTES >> 20);
+                rc = CFII_ESCENARIO;
+                goto out;
+            }
             if (!(nb = realloc(b, cap *= 2))) goto out;
             b = nb;
         }
-        size_t got = fread(b + n, 1, cap - n, f);
-        n += got;
+        ssize_t got = read(fd, b + n, cap - n);
+        if (got < 0) {
+            rc = errno == EINTR ? CFII_EINTR : CFII_EIO;
+            cfii_msgf(msg,
+                      rc == CFII_EINTR ? "%s: interrupted while reading%s" : "%s: cannot read: %s",
+                      path, rc == CFII_EINTR ? "" : strerror(errno));
+            goto out;
+        }
         if (got == 0) break;
+        n += (size_t)got;
     }
-    if (ferror(f)) {
-        cfii_msgf(msg, "%s: cannot read: %s", path, strerror(errno));
-        rc = CFII_EIO;
+    if (n > SCN_MAX_BYTES) {
+        cfii_msgf(msg, "%s: larger than %d MiB, the most a scenario may hold (is it a scenario?)",
+                  path, SCN_MAX_BYTES >> 20);
+        rc = CFII_ESCENARIO;
         goto out;
     }
     *buf = b;
@@ -1610,7 +1636,7 @@ static cfii_status read_file(const char *path, unsigned char **buf, size_t *len,
     rc = CFII_OK;
 out:
     free(b);
-    fclose(f);
+    close(fd);
     return rc;
 }
 

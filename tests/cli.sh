@@ -87,6 +87,51 @@ expect 0 "--set on a node shared by an alias (the other one)" "$cfii" run "$dir/
 cmp -s "$dir/alias-set2.csv" "$dir/alias-set.csv" && bad "setting the observer's W changed nothing" || ok
 cmp -s "$dir/alias-set2.csv" "$dir/example1-set.csv" && bad "setting the observer's W set the plant's" || ok
 
+# What run refuses as an invalid scenario, check refuses too (a value that
+# is not finite at the start used to pass check).
+for f in "$src"/tests/data/bad/*.yaml; do
+    [ "$(sed -n 's/^# expect-status: //p' "$f")" = 3 ] || continue
+    "$cfii" check "$f" >/dev/null 2>&1
+    rc=$?
+    [ "$rc" = 3 ] || bad "check $(basename "$f"): exit $rc, want 3"
+done
+ok
+
+# A FIFO as the scenario, the CSV or the summary, with no one at its other
+# end: SIGTERM ends the wait (exit 143), and nothing is left under a final
+# name. /dev/zero and a file of 17 MiB are refused by their size (exit 3),
+# read no further than the cap.
+mkfifo "$dir/fifo"
+fifo_term() {
+    local what=$1 want=$2
+    shift 2
+    "$cfii" "$@" 2>"$dir/err" &
+    local p=$!
+    wait_asleep "$p"
+    kill -TERM "$p"
+    wait "$p"
+    local rc=$?
+    [ "$rc" = 143 ] && grep -q "$want" "$dir/err" && ok || bad "$what: exit $rc: $(cat "$dir/err")"
+}
+fifo_term "SIGTERM while opening a FIFO scenario" "fifo: interrupted while opening" run "$dir/fifo" -q -o "$dir/never.csv"
+fifo_term "SIGTERM while opening a FIFO as the CSV" "interrupted while opening $dir/fifo" \
+    run "$src/scenarios/example1.yaml" -q -o "$dir/fifo" --set time.end=1
+fifo_term "SIGTERM while opening a FIFO as the summary" "interrupted while opening $dir/fifo" \
+    run "$src/scenarios/example1.yaml" -q -o "$dir/fifo-run.csv" --summary "$dir/fifo" --set time.end=1
+[ ! -e "$dir/never.csv" ] && ok || bad "a CSV of an interrupted read"
+grep -q "the CSV was complete before that" "$dir/err" && [ -e "$dir/fifo-run.csv" ] && ok || bad "CSV before the summary: $(cat "$dir/err")"
+# A FIFO opened by a writer that sends nothing: the read waits, SIGTERM ends it.
+sleep 1000 >"$dir/fifo" &
+writer=$!
+fifo_term "SIGTERM while reading a FIFO scenario" "fifo: interrupted while reading" run "$dir/fifo" -q -o "$dir/never.csv"
+kill "$writer"
+wait "$writer" 2>/dev/null
+expect 3 "/dev/zero as a scenario" "$cfii" check /dev/zero
+grep -q "larger than 16 MiB, the most a scenario may hold" "$dir/err" && ok || bad "/dev/zero: $(cat "$dir/err")"
+truncate -s 17M "$dir/big.yaml"
+expect 3 "a scenario of 17 MiB" "$cfii" check "$dir/big.yaml"
+grep -q "big.yaml: larger than 16 MiB" "$dir/err" && ok || bad "17 MiB: $(cat "$dir/err")"
+
 # Outputs over the scenario or over each other are refused (exit 2), by
 # name, through a symbolic or a hard link, or by the default name; the
 # scenario is left as it was. /dev/null takes both.

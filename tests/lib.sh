@@ -37,3 +37,12 @@ rows = list(csv.reader(open(sys.argv[1])))
 i = rows[0].index("wall_time_s")
 for r in rows: print(",".join(r[:i] + r[i + 1:]))' "$1"
 }
+# wait_asleep PID: until the process is blocked in the kernel (its state in
+# /proc is S: an open of a FIFO without a partner, a read from one without
+# data), or has ended. Nothing else makes cfii sleep before its first output.
+wait_asleep() {
+    while kill -0 "$1" 2>/dev/null; do
+        [ "$(sed 's/^.*) \(.\).*/\1/' "/proc/$1/stat" 2>/dev/null)" = S ] && return 0
+        sleep 0.01
+    done
+}

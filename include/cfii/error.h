@@ -70,6 +70,11 @@ cfii_status cfii_output_names(const char *path, char **final, char **partial, in
  * NULL with errno set on failure. */
 FILE *cfii_output_open(const char *partial, int in_place, char **tmp);
 
+/* The status and message of an output that cfii_output_open could not open
+ * (errno as it left it): CFII_EINTR when a signal interrupted the wait (a
+ * FIFO nobody reads yet), else CFII_EIO. */
+cfii_status cfii_open_failed(cfii_msg *msg, const char *name);
+
 /* Gives the complete output partial its final name: removes final, then
  * renames partial to it. Renaming over an existing file would make ext4
  * (auto_da_alloc, its default) write the new file's data out before the

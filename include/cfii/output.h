@@ -40,6 +40,8 @@ cfii_status out_close(out_run *r, out_end how, cfii_msg *msg);
 
 /* The name the CSV has now (final or partial), or NULL. */
 const char *out_csv_name(const out_run *r);
+/* Whether the CSV is complete under its final name (out_close committed it). */
+int out_csv_complete(const out_run *r);
 
 /* Checks every expect bound; prints each failure to err (if not NULL) and
  * returns CFII_EBOUND if any failed. */

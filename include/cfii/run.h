@@ -31,6 +31,7 @@ typedef struct run_outcome {
     char **subnames;         /* nsub */
     out_submetrics *metrics; /* nsub, when the run started */
     char *csv_name;          /* where the CSV is now (final or partial), or NULL */
+    int csv_complete;        /* csv_name is the final name, the CSV complete */
 } run_outcome;
 
 /* Runs a scenario; *out is always filled (clear it with run_outcome_clear). */

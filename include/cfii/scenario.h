@@ -185,7 +185,12 @@ typedef struct scn_scenario {
     cfii_warnings warnings;
 } scn_scenario;
 
-/* Loads and validates a scenario. sets holds "PATH=VALUE" overrides. */
+/* The largest scenario file scn_load reads (bytes): larger is refused. */
+#define SCN_MAX_BYTES (16 << 20)
+
+/* Loads and validates a scenario. sets holds "PATH=VALUE" overrides. A
+ * signal that interrupts opening or reading the file (a FIFO) gives
+ * CFII_EINTR. */
 cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scenario **out,
                      cfii_msg *msg);
 
