@@ -32,6 +32,9 @@
  * characters, with one token of the expression and a position. */
 #define MUP_MSG_BUF 2048
 #define MUP_MSG_SAFE (MUP_MSG_BUF - 128)
+/* muparser refuses an expression of MaxLenExpression characters or more
+ * (muParserDef.h: 20000 in 2.3), as "too long", at position 0. */
+#define MUP_MAX_LEN 20000
 
 typedef struct sym {
     char *name;
@@ -354,6 +357,15 @@ cfii_status expr_compile(const char *src, const expr_symtab *st, unsigned allowe
                   "in expression '%s': assignment '%.*s' at position %ld: an expression computes "
                   "a value and cannot change a variable (== compares)",
                   src, alen, src + at, at + 1);
+        goto out;
+    }
+    const size_t len = strlen(src);
+    if (len >= MUP_MAX_LEN) {
+        rc = CFII_ESCENARIO;
+        cfii_msgf(msg,
+                  "in expression '%.60s...': %zu characters, where muparser reads at most %d: "
+                  "write parts of it as the scenario's signals and use their names",
+                  src, len, MUP_MAX_LEN - 1);
         goto out;
     }
     e->h = mupCreate(muBASETYPE_FLOAT);

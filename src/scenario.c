@@ -1857,9 +1857,22 @@ cfii_status scn_load_buffer(const char *path, const unsigned char *buf, size_t l
                         col = 0;
                     }
             }
-            cfii_msgf(msg, "%s:%zu:%zu: YAML syntax error: %s%s%s", path, line, col,
-                      parser.problem ? parser.problem : "malformed", parser.context ? " " : "",
-                      parser.context ? parser.context : "");
+            const size_t at = parser.problem_mark.index;
+            if (parser.error == YAML_SCANNER_ERROR && parser.context &&
+                !strcmp(parser.context, "while scanning a simple key") &&
+                at - parser.context_mark.index > 1024)
+                /* YAML's limit on a key written without '?' (1.2, 7.4.2). */
+                cfii_msgf(msg,
+                          "%s:%zu:%zu: a key longer than 1024 characters, which YAML does not "
+                          "allow (or a line without its ':')",
+                          path, parser.context_mark.line + 1, parser.context_mark.column + 1);
+            else
+                cfii_msgf(msg, "%s:%zu:%zu: YAML syntax error: %s%s%s%s", path, line, col,
+                          parser.problem ? parser.problem : "malformed", parser.context ? " " : "",
+                          parser.context ? parser.context : "",
+                          parser.error == YAML_SCANNER_ERROR && at < len && buf[at] == '\t'
+                              ? " (a tab: YAML indents with spaces only)"
+                              : "");
         }
         goto out;
     }

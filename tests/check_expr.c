@@ -103,6 +103,32 @@ START_TEST(syntax_error_is_reported)
 }
 END_TEST
 
+/* muparser's length limit: 19999 characters compile and evaluate; 20000
+ * are refused with the limit named, not as a syntax error at position 0. */
+START_TEST(longest_expression)
+{
+    expr *e = NULL;
+    cfii_msg m;
+    char *src = malloc(20001);
+    ck_assert_ptr_nonnull(src);
+    for (int i = 0; i < 10000; i++)
+        memcpy(src + 2 * i, "x+", 2);
+    src[19998] = 'x'; /* x+x+...+x, 10000 terms: 19999 characters */
+    src[19999] = 0;
+    ck_assert_int_eq(expr_compile(src, st, EXPR_ALL, &e, &m), CFII_OK);
+    x = 0.5;
+    ck_assert_double_eq_tol(expr_eval(e), 5000, 1e-9);
+    expr_free(e);
+    e = NULL;
+    memcpy(src + 19998, "10", 3); /* x+...+x+10: 20000 characters, valid */
+    ck_assert_int_eq(expr_compile(src, st, EXPR_ALL, &e, &m), CFII_ESCENARIO);
+    ck_assert_ptr_null(e);
+    ck_assert_msg(strstr(m.text, "20000 characters, where muparser reads at most 19999"), "%s",
+                  m.text);
+    free(src);
+}
+END_TEST
+
 START_TEST(invisible_class_is_refused)
 {
     expr *e = NULL;
@@ -271,6 +297,7 @@ int main(void)
                                   lists_each_name_once_in_order,
                                   unknown_name_is_named,
                                   syntax_error_is_reported,
+                                  longest_expression,
                                   invisible_class_is_refused,
                                   names_are_checked,
                                   evaluation_follows_every_change,
