@@ -3,8 +3,8 @@
  *
  * State vector: plant states (scenario order), exosystem states (each
  * disturbance in order), then one block per subsystem laid out by the
- * controller module (controller.md section 2). The right-hand side follows
- * controller.md section 1 for the plant (u = sat(v), (3); d = C eta, (2)) and
+ * controller module (docs/model.md section 2). The right-hand side follows
+ * docs/model.md section 1 for the plant (u = sat(v), (3); d = C eta, (2)) and
  * section 3 through ctl_rhs for each subsystem; section 5 gives the initial
  * state. The Jacobian uses difference quotients for the smooth part, on a
  * structural sparsity pattern derived from the loop's structure and the
@@ -14,10 +14,10 @@
  * z_{n+1}, wbar and chihat, which are smooth.
  * For the integrator's actuator-row solves it keeps each subsystem's af_n'
  * of the last right-hand side and sets the rows' values from it to first
- * order (cl_rows_save, cl_rows_linear; controller.md section 3, step 6).
+ * order (cl_rows_save, cl_rows_linear; docs/model.md section 3, step 6).
  * Named signals are evaluated after the plant's inputs and disturbances, in
  * dependency order. With an input-inertia matrix M the last channels of all
- * subsystems are coupled as in controller.md section 6.
+ * subsystems are coupled as in docs/model.md section 6.
  */
 #include "cfii/closedloop.h"
 
@@ -157,7 +157,7 @@ static void matvec(const double *M, const double *x, double *out, size_t m)
 }
 
 /* The controllers of all subsystems with their last channels coupled by the
- * input-inertia matrix M (controller.md section 6), in the four phases of
+ * input-inertia matrix M (docs/model.md section 6), in the four phases of
  * controller.h. */
 static void coupled_rhs(cl_model *m, const double *y, double *ydot)
 {

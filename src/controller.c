@@ -1,5 +1,5 @@
 /*
- * controller.c: one subsystem of the closed loop, controller.md:
+ * controller.c: one subsystem of the closed loop, docs/model.md:
  *   section 1: g and chi of the smooth saturation model (4);
  *   section 2: the state layout (v, chihat, xi, zf, af, phif, thhat, etahf);
  *   section 3: steps 1-6 of the right-hand side, in that order: errors (7),

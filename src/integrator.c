@@ -1,7 +1,7 @@
 /*
  * integrator.c: CVODE (BDF, Newton, dense LU or KLU) on the closed loop.
  *
- * Two things make the stiff last step (controller.md section 3, step 6, law
+ * Two things make the stiff last step (docs/model.md section 3, step 6, law
  * (39)) integrable with default settings (docs/solver.md explains them):
  *  - the Jacobian comes from cl_jac: difference quotients on the structural
  *    pattern, a group of columns at a time, and the exact derivative of w in

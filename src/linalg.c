@@ -1,7 +1,7 @@
 /*
  * linalg.c: eigenvalues through LAPACK's dgeev, used for the Hurwitz checks of
  * the auxiliary system (48) and of the observers' W - Gamma C, and the
- * Cholesky-based inverse of the input-inertia matrix M (controller.md section 6),
+ * Cholesky-based inverse of the input-inertia matrix M (docs/model.md section 6),
  * and the dense LU factorisation and solves of the integrator's linear solver.
  */
 #include "cfii/linalg.h"

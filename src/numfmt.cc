@@ -1,6 +1,6 @@
 /*
  * numfmt.cc: the one C++ file of cfii, printf's %.*g, digit for digit,
- * rounding of ties included. No equation of controller.md lives here.
+ * rounding of ties included. No equation of docs/model.md lives here.
  *
  * The fast path (fixed_digits) takes the p digits of x from one product
  * with a power of ten, x 10^k for k = 0 to 22 (exact powers): numbers from

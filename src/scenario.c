@@ -10,7 +10,7 @@
  * checked for unknown and duplicated keys, every value for its type and range,
  * and every dimension against the others (observer W, C, Gamma, initial
  * states; regressors against initial estimates). Numbers may be written as
- * expressions of the parameters. The Hurwitz conditions of controller.md
+ * expressions of the parameters. The Hurwitz conditions of docs/model.md
  * sections 1 and 3 (c_1..c_{n+1} in the sense of the paper's (48), and
  * W - Gamma C of each observer) are checked and reported as warnings.
  */
@@ -1015,7 +1015,7 @@ static cfii_status read_signals(rd *r, yaml_node_t *n)
     return CFII_OK;
 }
 
-/* controller.inertia: the m x m input-inertia matrix of controller.md section 6. */
+/* controller.inertia: the m x m input-inertia matrix of docs/model.md section 6. */
 static cfii_status read_inertia(rd *r, yaml_node_t *n)
 {
     scn_scenario *s = r->s;

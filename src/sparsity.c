@@ -1,6 +1,6 @@
 /*
  * sparsity.c: structural sparsity patterns and the Curtis-Powell-Reid column
- * grouping of the difference-quotient Jacobian. No equation of controller.md
+ * grouping of the difference-quotient Jacobian. No equation of docs/model.md
  * lives here; this is the numerics behind cl_jac (docs/solver.md).
  *
  * The grouping is the greedy sequential colouring of the column-intersection

@@ -1,5 +1,5 @@
 /* check_closedloop.c: the assembled closed loop (closedloop.c): the command
- * filter against its exact solution, the initial state of controller.md
+ * filter against its exact solution, the initial state of docs/model.md
  * section 5, the Jacobian against plain difference quotients, the row
  * solves' first-order values against evaluated ones, the dense solver's
  * blocks against the equations, any m and n_j,

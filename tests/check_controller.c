@@ -1,5 +1,5 @@
 /* check_controller.c: the controller numerics (controller.c) against
- * controller.md: the saturation model, one evaluation of section 3 worked by
+ * docs/model.md: the saturation model, one evaluation of section 3 worked by
  * hand for n = 1, the Lyapunov and Nussbaum variants of section 4, the exact
  * derivatives of the last-step law, the sliding layer of the actuator row,
  * and the initial state of section 5. */

@@ -1,6 +1,6 @@
 /* check_paper.c: the paper's comparisons, simulated for real: the Nussbaum
  * last step on Example 1 (Fig. 4), the input-inertia generalisation of
- * controller.md section 6, and Example 2 (CyberShip II) with Controller 1
+ * docs/model.md section 6, and Example 2 (CyberShip II) with Controller 1
  * (Lyapunov adaptation) and Controller 2 (I&I). */
 #define _POSIX_C_SOURCE 200809L
 #include <check.h>

@@ -23,7 +23,7 @@ size_t cl_size(const cl_model *m);
 /* The plant's and the disturbances' exosystem states, which come first. */
 size_t cl_nplant(const cl_model *m);
 
-/* Initial state at the scenario's start time (controller.md section 5). */
+/* Initial state at the scenario's start time (docs/model.md section 5). */
 cfii_status cl_initial(cl_model *m, double *y0, cfii_msg *msg);
 
 /* Right-hand side. Returns 0, or 1 when a state or a derivative is not finite

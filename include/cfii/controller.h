@@ -1,6 +1,6 @@
 /*
  * controller.h: the command-filter-based I&I adaptive controller of one
- * subsystem (controller.md sections 2-5), as plain numerics: no expressions,
+ * subsystem (docs/model.md sections 2-5), as plain numerics: no expressions,
  * no plant. The caller supplies the measured x_{j,i}, the regressors phi_i(x),
  * the known terms f_i and the reference; ctl_rhs returns the derivatives of
  * the subsystem's controller states and of its actuator state v_j.
@@ -71,7 +71,7 @@ void ctl_sub_clear(ctl_sub *s);
 cfii_status ctl_work_new(const ctl_sub *s, ctl_work *w);
 void ctl_work_clear(ctl_work *w);
 
-/* Initial controller state (controller.md section 5); thhat0 (nq), etahf0
+/* Initial controller state (docs/model.md section 5); thhat0 (nq), etahf0
  * (nr) and chihat0 give the initial estimates. */
 void ctl_initial(const ctl_sub *s, const ctl_in *in, const double *thhat0, const double *etahf0,
                  double chihat0, double *y);

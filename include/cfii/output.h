@@ -58,7 +58,7 @@ typedef struct out_meta {
 /* Writes the summary JSON (atomically: temporary name, then rename). */
 cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta, cfii_msg *msg);
 
-/* The metrics of subsystem j so far (controller.md has none; these are the
+/* The metrics of subsystem j so far (docs/model.md has none; these are the
  * runner's: max |e| overall and after the settle time, IAE, ISE, RMS of e
  * after the settle time, time with |v| >= uM, control energy). */
 typedef struct out_submetrics {
