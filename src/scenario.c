@@ -26,6 +26,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <yaml.h>
 
@@ -1596,10 +1597,17 @@ static cfii_status read_file(const char *path, unsigned char **buf, size_t *len,
         cfii_msgf(msg, "%s: cannot open: %s", path, strerror(errno));
         return CFII_EIO;
     }
-    cfii_status rc = CFII_ENOMEM;
+    cfii_status rc = CFII_ESCENARIO;
     size_t cap = 65536, n = 0;
-    unsigned char *b = malloc(cap), *nb;
-    if (!b) goto out;
+    unsigned char *b = NULL, *nb;
+    struct stat st;
+    if (!fstat(fd, &st) && S_ISREG(st.st_mode) && st.st_size > SCN_MAX_BYTES) {
+        cfii_msgf(msg, "%s: larger than %d MiB, the most a scenario may hold (is it a scenario?)",
+                  path, SCN_MAX_BYTES >> 20);
+        goto out;
+    }
+    rc = CFII_ENOMEM;
+    if (!(b = malloc(cap))) goto out;
     for (;;) {
         if (n == cap) {
             if (cap > SCN_MAX_BYTES) {

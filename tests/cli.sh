@@ -99,7 +99,7 @@ ok
 
 # A FIFO as the scenario, the CSV or the summary, with no one at its other
 # end: SIGTERM ends the wait (exit 143), and nothing is left under a final
-# name. /dev/zero and a file of 17 MiB are refused by their size (exit 3),
+# name. /dev/zero and a file of 257 MiB are refused by their size (exit 3),
 # read no further than the cap.
 mkfifo "$dir/fifo"
 fifo_term() {
@@ -127,10 +127,10 @@ fifo_term "SIGTERM while reading a FIFO scenario" "fifo: interrupted while readi
 kill "$writer"
 wait "$writer" 2>/dev/null
 expect 3 "/dev/zero as a scenario" "$cfii" check /dev/zero
-grep -q "larger than 16 MiB, the most a scenario may hold" "$dir/err" && ok || bad "/dev/zero: $(cat "$dir/err")"
-truncate -s 17M "$dir/big.yaml"
-expect 3 "a scenario of 17 MiB" "$cfii" check "$dir/big.yaml"
-grep -q "big.yaml: larger than 16 MiB" "$dir/err" && ok || bad "17 MiB: $(cat "$dir/err")"
+grep -q "larger than 256 MiB, the most a scenario may hold" "$dir/err" && ok || bad "/dev/zero: $(cat "$dir/err")"
+truncate -s 257M "$dir/big.yaml"
+expect 3 "a scenario of 257 MiB" "$cfii" check "$dir/big.yaml"
+grep -q "big.yaml: larger than 256 MiB" "$dir/err" && ok || bad "257 MiB: $(cat "$dir/err")"
 
 # Outputs over the scenario or over each other are refused (exit 2), by
 # name, through a symbolic or a hard link, or by the default name; the

@@ -186,7 +186,7 @@ typedef struct scn_scenario {
 } scn_scenario;
 
 /* The largest scenario file scn_load reads (bytes): larger is refused. */
-#define SCN_MAX_BYTES (16 << 20)
+#define SCN_MAX_BYTES (256 << 20)
 
 /* Loads and validates a scenario. sets holds "PATH=VALUE" overrides. A
  * signal that interrupts opening or reading the file (a FIFO) gives
