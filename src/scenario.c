@@ -374,7 +374,7 @@ static cfii_status get_long(rd *r, yaml_node_t *n, const char *what, long lo, lo
     cfii_status rc = get_num(r, n, what, &x);
     if (rc) return rc;
     if (x != floor(x) || x < (double)lo || x > 1e15)
-        return err(r, n, "%s must be a whole number >= %ld", what, lo);
+        return err(r, n, "%s must be a whole number from %ld to 1e15", what, lo);
     *out = (long)x;
     return CFII_OK;
 }
@@ -418,7 +418,8 @@ static cfii_status get_square(rd *r, yaml_node_t *n, const char *what, int *dim,
     size_t m = 0;
     cfii_status rc = get_seq(r, n, what, &m);
     if (rc) return rc;
-    if (m == 0 || m > 1000) return err(r, n, "%s must be a non-empty square matrix", what);
+    if (m == 0 || m > 1000)
+        return err(r, n, "%s must be a non-empty square matrix of at most 1000 rows", what);
     double *a = calloc(m * m, sizeof *a);
     if (!a) return CFII_ENOMEM;
     for (size_t i = 0; i < m; i++) {
@@ -1267,7 +1268,7 @@ static cfii_status read_controller(rd *r, yaml_node_t *n)
     size_t m = 0;
     if (!rc) rc = get_seq(r, vals[5], "controller.subsystems", &m);
     if (!rc && (m == 0 || m > 10000))
-        rc = err(r, vals[5], "controller.subsystems must list at least one subsystem");
+        rc = err(r, vals[5], "controller.subsystems must list 1 to 10000 subsystems");
     if (!rc && !(s->subs = calloc(m, sizeof *s->subs))) rc = CFII_ENOMEM;
     for (size_t i = 0; i < m && !rc; i++) {
         s->nsub = i + 1;
@@ -1343,7 +1344,8 @@ static cfii_status read_solver(rd *r, yaml_node_t *n)
     for (int i = 0; i < 3; i++)
         if (vals[i]) {
             if ((rc = get_num(r, vals[i], dn[i], dbl[i]))) return rc;
-            if ((rc = check_pos(r, vals[i], dn[i], *dbl[i]))) return rc;
+            /* atol_v 0 means atol */
+            if ((rc = (i == 2 ? check_nonneg : check_pos)(r, vals[i], dn[i], *dbl[i]))) return rc;
         }
     if (vals[0] && o->rtol > 0.1)
         return err(r, vals[0], "solver.rtol %g is too loose (> 0.1)", o->rtol);
@@ -1763,13 +1765,14 @@ cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scen
 static int too_deep(const unsigned char *buf, size_t len, size_t *line, size_t *col)
 {
     size_t depth = 0, ln = 1, c = 0;
-    char quote = 0;
+    char quote = 0, last = 0; /* last: the line's last character but blanks, 0 at its start */
     for (size_t i = 0; i < len; i++) {
         unsigned char ch = buf[i];
         c++;
         if (ch == '\n') {
             ln++;
             c = 0;
+            last = 0;
             if (quote == '#') quote = 0;
             continue;
         }
@@ -1777,12 +1780,17 @@ static int too_deep(const unsigned char *buf, size_t len, size_t *line, size_t *
             if (quote == '"' && ch == '\\')
                 i++, c++;
             else if (ch == (unsigned char)quote)
-                quote = 0;
+                quote = 0, last = (char)ch;
             continue;
         }
-        if (ch == '"' || ch == '\'')
+        if (ch == ' ' || ch == '\t') continue;
+        /* A quote opens a quoted scalar only where a node starts (after
+         * the line's indentation, ':', ',', '[', '{', '-' or '?'): in a
+         * plain scalar (don't) it is a character like any other. A '#'
+         * opens a comment at the start of a line or after a blank. */
+        if ((ch == '"' || ch == '\'') && (!last || strchr(":,[{-?", last)))
             quote = (char)ch;
-        else if (ch == '#' && (i == 0 || buf[i - 1] == ' ' || buf[i - 1] == '\t'))
+        else if (ch == '#' && (i == 0 || strchr(" \t\n", buf[i - 1])))
             quote = '#';
         else if (ch == '[' || ch == '{') {
             if (++depth > MAX_FLOW_DEPTH) {
@@ -1793,6 +1801,7 @@ static int too_deep(const unsigned char *buf, size_t len, size_t *line, size_t *
         } else if ((ch == ']' || ch == '}') && depth) {
             depth--;
         }
+        last = (char)ch;
     }
     return 0;
 }

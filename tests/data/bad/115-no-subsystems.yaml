@@ -1,0 +1,24 @@
+# expect-status: 3
+# expect-message: controller.subsystems must list 1 to 10000 subsystems
+# expect-at: 21:15
+parameters:
+  a: 0.5
+plant:
+  states:
+    x1: {init: 0.2, rate: "x2 + a*x1^2"}
+    x2: {init: 0, rate: "u + d1"}
+  inputs:
+    u: {limit: 50}
+disturbances:
+  d1:
+    W: [[0, 1], [-1, 0]]
+    C: [1, 0]
+    init: [0.5, 0]
+controller:
+  tau: 1
+  tau_alpha: 0.01
+  defaults: {k: 5, c: 5, eps: 1.5, gamma: 2, h: 5}
+  subsystems: []
+time: {end: 2, step: 0.01}
+expect:
+  - {signal: s1.e, after: 1, max_abs: 1}
