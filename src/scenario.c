@@ -225,6 +225,19 @@ static cfii_status no_value(rd *r, const char *what)
     return err(r, NULL, "%s needs a value", what);
 }
 
+/* The keys whose value may be empty: a section with nothing in it yet (of
+ * the scenario, and the controller's defaults). */
+static int nullable(const char *what, const char *key)
+{
+    static const char *const sections[] = {"parameters", "disturbances", "signals", "solver",
+                                           "output",     "expect",       "sweep",   NULL};
+    if (!strcmp(what, "controller")) return !strcmp(key, "defaults");
+    if (strcmp(what, "the scenario")) return 0;
+    for (int i = 0; sections[i]; i++)
+        if (!strcmp(key, sections[i])) return 1;
+    return 0;
+}
+
 /* Reads a mapping with a fixed set of keys: vals[i] receives the value node of
  * keys[i] (NULL when absent or null); unknown and duplicated keys are errors. */
 static cfii_status get_map(rd *r, yaml_node_t *n, const char *what, const char *const *keys,
@@ -257,7 +270,16 @@ static cfii_status get_map(rd *r, yaml_node_t *n, const char *what, const char *
         }
         knodes[i] = k;
         vals[i] = is_null(v) ? NULL : v;
-        if (!vals[i]) r->nullkey[r->nnull++ % NULLKEYS] = k;
+        if (!vals[i]) {
+            /* A key without a value (`k:`, the way a value is lost in an
+             * edit, or --set k=) is not taken for the default: only a
+             * section may be empty. A required key's reader says so. */
+            if (!nullable(what, keys[i]))
+                return err(r, loc_of(r, v).set ? v : k,
+                           "%s.%s needs a value (to use its default, leave the key out)", what,
+                           keys[i]);
+            r->nullkey[r->nnull++ % NULLKEYS] = k;
+        }
     }
     return CFII_OK;
 }

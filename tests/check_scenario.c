@@ -72,7 +72,7 @@ START_TEST(bad_catalogue)
         cfii_status st = res.status;
         cfii_msg m = res.msg;
         run_outcome_clear(&res);
-        char loc[4200];
+        char loc[sizeof path + sizeof want_at + 4];
         if (strcmp(want_at, "none"))
             snprintf(loc, sizeof loc, "%s:%s: ", path, want_at);
         else

@@ -68,6 +68,11 @@ expect 3 "an assignment in a reference" "$cfii" check "$src/scenarios/example1.y
     --set 'controller.subsystems.0.yr=0.5*sin(t = 0)'
 grep -q "assignment '=' at position 11" "$dir/err" && ok || bad "assignment message: $(cat "$dir/err")"
 
+# --set with an empty value is a lost value, not the default: refused, at
+# the --set argument.
+expect 3 "--set with an empty value" "$cfii" check "$src/scenarios/example1.yaml" --set controller.defaults.k=
+grep -q -- "--set controller.defaults.k=: controller.defaults.k needs a value" "$dir/err" && ok || bad "empty --set: $(cat "$dir/err")"
+
 # --set through a YAML alias changes the path it names, not every node that
 # shares the anchor: the plant's exosystem W is the observer's W by alias
 # here, and setting the plant's must leave the observer's as written (the

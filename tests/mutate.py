@@ -92,7 +92,7 @@ M = [
      "alpha-bar-f without -zf_{i-1}"),
     ("abfd-zdprev", "equation", "src/controller.c",
      "const double abfd = -zdprev - c->k * zfd[i] - rate - dhatd;",
-     "const double abfd = -c->k * zfd[i] - rate - dhatd;",
+     "const double abfd = 0 * zdprev - c->k * zfd[i] - rate - dhatd;",
      "alpha-bar-f' without -zf_{i-1}'"),
     ("abfd-dhatd", "equation", "src/controller.c",
      "const double abfd = -zdprev - c->k * zfd[i] - rate - dhatd;",

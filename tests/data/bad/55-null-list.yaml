@@ -1,6 +1,6 @@
 # expect-status: 3
-# expect-message: subsystem 's1' channel 2.disturbance: missing required key 'C'
-# expect-at: 30:24
+# expect-message: channel 2.disturbance.C needs a value (to use its default, leave the key out)
+# expect-at: 30:47
 parameters:
   a: 0.5
 plant:
