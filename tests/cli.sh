@@ -131,6 +131,19 @@ writer=$!
 fifo_term "SIGTERM while reading a FIFO scenario" "fifo: interrupted while reading" run "$dir/fifo" -q -o "$dir/never.csv"
 kill "$writer"
 wait "$writer" 2>/dev/null
+# A run into a FIFO that is stopped: its rows so far went to the reader, and
+# the message says that they are all there is, not that the CSV is complete.
+cat "$dir/fifo" >"$dir/fifo-rows.csv" &
+reader=$!
+"$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/fifo" --set time.end=100000 2>"$dir/err" &
+p=$!
+while [ "$(wc -l <"$dir/fifo-rows.csv")" -lt 2 ] && kill -0 "$p" 2>/dev/null; do sleep 0.01; done
+kill -TERM "$p"
+wait "$p"
+rc=$?
+wait "$reader"
+[ "$rc" = 143 ] && grep -q "the samples up to the interruption are in $dir/fifo" "$dir/err" && ok ||
+    bad "a run into a FIFO stopped: exit $rc: $(cat "$dir/err")"
 expect 3 "/dev/zero as a scenario" "$cfii" check /dev/zero
 grep -q "larger than 256 MiB, the most a scenario may hold" "$dir/err" && ok || bad "/dev/zero: $(cat "$dir/err")"
 truncate -s 257M "$dir/big.yaml"
