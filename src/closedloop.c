@@ -253,6 +253,25 @@ int cl_bad(const cl_model *m, char *buf, size_t size)
     return 1;
 }
 
+int cl_diverged(const cl_model *m, const double *y0, const double *y, char *buf, size_t size)
+{
+    double worst = 0, limit = 0;
+    size_t at = 0;
+    for (size_t i = 0; i < m->ny; i++) {
+        double scale = 1000 * (1 + fabs(y0[i])), uM = 0;
+        for (size_t j = 0; j < m->s->nsub; j++)
+            if (i == cl_v_index(m, j)) uM = m->subs[j].ctl.uM, scale = 100 * uM;
+        const double g = isfinite(y[i]) ? fabs(y[i]) / scale : INFINITY;
+        if (g > worst) worst = g, at = i, limit = uM;
+    }
+    if (!(worst > 1)) return 0;
+    char name[256], lim[64] = "";
+    cl_state_name(m, at, name, sizeof name);
+    if (limit > 0) snprintf(lim, sizeof lim, " (its limit is %g)", limit);
+    snprintf(buf, size, "%s reached %.3g%s", name, y[at], lim);
+    return 1;
+}
+
 int cl_jac(cl_model *m, double t, const double *y, const double *fy, const double *ewt, double h,
            double *J, double *tmp)
 {

@@ -1118,7 +1118,7 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
 {
     cfii_status rc = CFII_ENOMEM;
     SUNContext ctx = NULL;
-    N_Vector y = NULL, atol = NULL, rtol = NULL;
+    N_Vector y = NULL, y0 = NULL, atol = NULL, rtol = NULL;
     SUNMatrix A = NULL;
     SUNLinearSolver LS = NULL;
     SUNNonlinearSolver NLS = NULL;
@@ -1147,6 +1147,8 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     if (!(u.jtmp = malloc(3 * ny * sizeof *u.jtmp))) goto out;
     if (!(u.jvals = malloc((u.nnz + 1) * sizeof *u.jvals))) goto out;
     if ((rc = cl_initial(m, N_VGetArrayPointer(y), msg))) goto out;
+    if (!(y0 = N_VClone(y))) goto out;
+    N_VScale(1, y, y0); /* for the diagnosis of a failure: how far the state went */
     rc = CFII_ESOLVER;
     N_VConst(o->atol, atol);
     N_VConst(o->rtol, rtol);
@@ -1279,9 +1281,18 @@ cvfail : {
         bad[sizeof bad - 1] = 0;
     }
     char *fname = CVodeGetReturnFlagName(flag); /* malloc'd by SUNDIALS */
-    cfii_msgf(msg, "solver failure at t = %.9g: %s (%s)%s; hint: %s", (double)tc,
-              fname ? fname : "?", u.errbuf[0] ? u.errbuf : "no detail", bad,
-              bad[0] ? hint_for(CV_RHSFUNC_FAIL) : hint_for(flag));
+    char grew[512];
+    if (cl_diverged(m, N_VGetArrayPointer(y0), N_VGetArrayPointer(y), grew, sizeof grew))
+        /* Not the tolerances: the loop itself runs away. */
+        cfii_msgf(msg,
+                  "the closed loop diverges: %s by t = %.9g, where the solver gave up (%s)%s; "
+                  "hint: the gains, not the solver: c must be Hurwitz (a warning says when it is "
+                  "not), then a smaller k, eps or gamma, chihat0: 1 (docs/model.md section 10)",
+                  grew, (double)t, fname ? fname : "?", bad);
+    else
+        cfii_msgf(msg, "solver failure at t = %.9g: %s (%s)%s; hint: %s", (double)tc,
+                  fname ? fname : "?", u.errbuf[0] ? u.errbuf : "no detail", bad,
+                  bad[0] ? hint_for(CV_RHSFUNC_FAIL) : hint_for(flag));
     free(fname);
     rc = CFII_ESOLVER;
 }
@@ -1310,6 +1321,7 @@ out:
     if (u.ewt) N_VDestroy(u.ewt);
     if (rtol) N_VDestroy(rtol);
     if (atol) N_VDestroy(atol);
+    if (y0) N_VDestroy(y0);
     if (y) N_VDestroy(y);
     free(u.jtmp);
     free(u.jvals);

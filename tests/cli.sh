@@ -68,6 +68,18 @@ expect 3 "an assignment in a reference" "$cfii" check "$src/scenarios/example1.y
     --set 'controller.subsystems.0.yr=0.5*sin(t = 0)'
 grep -q "assignment '=' at position 11" "$dir/err" && ok || bad "assignment message: $(cat "$dir/err")"
 
+# A diverging closed loop is named as such (the signal that ran away, and
+# the gains as the hint); a run that is only too long for max_steps keeps
+# the solver's hint.
+expect 4 "a diverging loop" "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/div.csv" \
+    --set controller.defaults.k=200 --set time.end=5
+grep -q "the closed loop diverges: s1.v reached .* (its limit is 80) by t = " "$dir/err" &&
+    grep -q "hint: the gains, not the solver" "$dir/err" && ok || bad "divergence: $(cat "$dir/err")"
+expect 4 "too few steps" "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/div.csv" \
+    --set solver.max_steps=20 --set time.end=5
+grep -q "CV_TOO_MUCH_WORK .*hint: raise solver.max_steps" "$dir/err" && ! grep -q diverges "$dir/err" && ok ||
+    bad "max_steps: $(cat "$dir/err")"
+
 # --set with an empty value is a lost value, not the default: refused, at
 # the --set argument.
 expect 3 "--set with an empty value" "$cfii" check "$src/scenarios/example1.yaml" --set controller.defaults.k=

@@ -36,6 +36,12 @@ int cl_rhs(cl_model *m, double t, const double *y, double *ydot);
  * Returns 1 when y is not finite. */
 int cl_prepare_rows(cl_model *m, double t, const double *y, double *ydot);
 
+/* Whether the state went from y0 to y the way a diverging closed loop does:
+ * an actuator state v_j past 100 times its limit uM_j, or another state
+ * past 1000 times (1 + its initial magnitude), or not finite. Describes
+ * the one that grew most ("s1.v reached -1.1e+19 (its limit is 80)"). */
+int cl_diverged(const cl_model *m, const double *y0, const double *y, char *buf, size_t size);
+
 /* Describes the last non-finite value cl_rhs met ("derivative of s1.v at t = ..."). */
 int cl_bad(const cl_model *m, char *buf, size_t size);
 
