@@ -9,6 +9,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -60,10 +61,12 @@ static int sb_field(sbuf *b, const char *v, int first)
     return sb_add(b, "\"", 1);
 }
 
+/* A number field; a metric without a value (NaN: no sample after the
+ * settle time) is an empty field, as it is null in the summary JSON. */
 static int sb_num(sbuf *b, double x)
 {
-    char buf[40];
-    snprintf(buf, sizeof buf, "%.10g", x);
+    char buf[40] = "";
+    if (isfinite(x)) snprintf(buf, sizeof buf, "%.10g", x);
     return sb_field(b, buf, 0);
 }
 
@@ -277,16 +280,16 @@ static int child_run(const sw_def *d, size_t k, const char *outdir, char *const 
     run_outcome r;
     run_file(d->scenario, sets, nsets, &ro, &r);
     sw_free_sets(sets, nsets);
-    const char *msg = r.status && r.status != CFII_EBOUND ? r.msg.text : NULL;
+    const char *msg = r.status ? r.msg.text : NULL; /* a failed bound says which and by how much */
+    int differ = 0;
     if (r.status == CFII_OK || r.status == CFII_EBOUND) {
         /* the subsystem names must be those of the header */
         int same = r.nsub == nsub;
         for (size_t j = 0; same && j < nsub; j++)
             same = !strcmp(r.subnames[j], subnames[j]);
-        if (!same) msg = "the run's subsystems differ from the sweep's";
+        if (!same) msg = "the run's subsystems differ from the sweep's", differ = 1;
     }
-    char *row =
-        result_row(d, k, &r, nsub, msg && !r.status ? "invalid" : status_word(r.status), msg);
+    char *row = result_row(d, k, &r, nsub, differ ? "invalid" : status_word(r.status), msg);
     run_outcome_clear(&r);
     if (!row) return CFII_ENOMEM;
     row_path(outdir, d, k, ".row", rowp, sizeof rowp);

@@ -289,19 +289,26 @@ cfii_status out_select(const cl_model *m, const scn_scenario *s, size_t **idx, s
     size_t *out = calloc(nc, sizeof *out);
     cfii_status rc = CFII_ENOMEM;
     if (!use || !out) goto out;
+    /* t first, then the columns in the order given (a pattern's matches in
+     * the CSV's order), each once; all of them without output.columns. */
     use[0] = 1;
+    out[k++] = 0;
     for (size_t p = 0; p < s->ncolumns; p++) {
         int hit = 0;
         for (size_t c = 0; c < nc; c++)
-            if (!fnmatch(s->columns[p], cl_column_name(m, c), 0)) use[c] = hit = 1;
+            if (!fnmatch(s->columns[p], cl_column_name(m, c), 0)) {
+                hit = 1;
+                if (!use[c]) out[k++] = c;
+                use[c] = 1;
+            }
         if (!hit) {
             cfii_msgf(msg, "%s: output.columns: '%s' matches no signal", s->path, s->columns[p]);
             rc = CFII_ESCENARIO;
             goto out;
         }
     }
-    for (size_t c = 0; c < nc; c++)
-        if (use[c] || !s->columns) out[k++] = c;
+    for (size_t c = 1; c < nc && !s->columns; c++)
+        out[k++] = c;
     *idx = out;
     *n = k;
     out = NULL;
@@ -438,24 +445,29 @@ cfii_status out_row(void *ud, double t, const double *y, cfii_msg *msg)
     return CFII_OK;
 }
 
-cfii_status out_check_expect(const out_run *r, FILE *err)
+cfii_status out_check_expect(const out_run *r, FILE *err, cfii_msg *msg)
 {
     cfii_status rc = CFII_OK;
+    size_t used = 0;
+    if (msg) msg->text[0] = 0;
     for (size_t i = 0; i < r->s->nexpect; i++) {
         const scn_expect *x = &r->s->expects[i];
         const bound *b = &r->bounds[i];
         if (x->skip || (b->seen && b->worst <= x->max_abs)) continue;
         rc = CFII_EBOUND;
-        if (!err) continue;
+        char line[600];
         if (b->seen)
-            fprintf(err,
-                    "cfii: bound failed: |%s| reaches %.6g at t = %.6g, above %.6g on [%g, %g] "
-                    "(by %.3g)\n",
-                    x->signal, b->worst, b->at, x->max_abs, x->after, x->before,
-                    b->worst - x->max_abs);
+            snprintf(
+                line, sizeof line,
+                "bound failed: |%s| reaches %.6g at t = %.6g, above %.6g on [%g, %g] (by %.3g)",
+                x->signal, b->worst, b->at, x->max_abs, x->after, x->before, b->worst - x->max_abs);
         else
-            fprintf(err, "cfii: bound failed: no sample of %s on [%g, %g]\n", x->signal, x->after,
-                    x->before);
+            snprintf(line, sizeof line, "bound failed: no sample of %s on [%g, %g]", x->signal,
+                     x->after, x->before);
+        if (err) fprintf(err, "cfii: %s\n", line);
+        if (msg && used < sizeof msg->text)
+            used += (size_t)snprintf(msg->text + used, sizeof msg->text - used, "%s%s",
+                                     used ? "; " : "", line);
     }
     return rc;
 }
@@ -565,8 +577,10 @@ void out_metrics(const out_run *r, size_t j, out_submetrics *m)
 {
     const metrics *mt = &r->met[j];
     double span = r->t_last - r->settle;
+    /* No sample at or after the settle time: no value (the run stopped
+     * before it), not 0. */
     *m = (out_submetrics){mt->max_e,
-                          mt->max_e_settle,
+                          r->nrows && r->t_last >= r->settle ? mt->max_e_settle : NAN,
                           mt->iae,
                           mt->ise,
                           span > 0 ? sqrt(mt->ise_settle / span) : NAN,

@@ -80,11 +80,15 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
     out->t_reached = out_t_reached(r);
     for (size_t j = 0; j < s->nsub; j++)
         out_metrics(r, j, &out->metrics[j]);
-    cfii_status rc_bound = rc ? CFII_OK : out_check_expect(r, o->diag);
+    cfii_msg bmsg = {{0}};
+    cfii_status rc_bound = rc ? CFII_OK : out_check_expect(r, o->diag, &bmsg);
     if (o->summary) {
         cfii_msg smsg;
         out_meta meta = {rc ? cfii_status_str(rc) : cfii_status_str(rc_bound), out->wall_time,
-                         &out->stats, o->version, rc ? out->msg.text : NULL};
+                         &out->stats, o->version,
+                         rc         ? out->msg.text
+                         : rc_bound ? bmsg.text
+                                    : NULL};
         cfii_status rs = out_summary(r, o->summary, &meta, &smsg);
         if (rs && !rc) {
             rc = rs;
@@ -93,7 +97,10 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
     }
     if (out_csv_name(r) && !(out->csv_name = cfii_strdup(out_csv_name(r)))) rc = CFII_ENOMEM;
     out->csv_complete = out_csv_complete(r);
-    if (!rc) rc = rc_bound;
+    if (!rc && rc_bound) {
+        rc = rc_bound;
+        out->msg = bmsg; /* which bounds failed, and by how much */
+    }
 done:
     if (!out->wall_time) out->wall_time = cfii_now() - w0;
     out->status = rc;

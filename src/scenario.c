@@ -45,6 +45,7 @@
 #define DEF_VARTHETA 0.01
 
 #define NULLKEYS 32
+#define MAX_FLOW_DEPTH 10000
 
 /* solver.linear_solver's names, in scn_linsol's order. */
 static const char *const linsols[] = {"auto", "dense", "klu", "lapack", NULL};
@@ -588,6 +589,71 @@ static int add_scalar(rd *r, const char *v)
                                     YAML_PLAIN_SCALAR_STYLE);
 }
 
+static int too_deep(const unsigned char *buf, size_t len, size_t *line, size_t *col);
+
+/* Copies node id of document from, with everything under it, into r's
+ * document; the new node's id, or 0 when out of memory. */
+static int copy_node(rd *r, yaml_document_t *from, int id)
+{
+    yaml_node_t *n = yaml_document_get_node(from, id);
+    if (n->type == YAML_SCALAR_NODE)
+        return yaml_document_add_scalar(&r->doc, NULL, n->data.scalar.value,
+                                        (int)n->data.scalar.length, n->data.scalar.style);
+    if (n->type == YAML_SEQUENCE_NODE) {
+        int sid = yaml_document_add_sequence(&r->doc, NULL, YAML_FLOW_SEQUENCE_STYLE);
+        for (yaml_node_item_t *it = n->data.sequence.items.start;
+             sid && it < n->data.sequence.items.top; it++) {
+            int c = copy_node(r, from, *it);
+            if (!c || !yaml_document_append_sequence_item(&r->doc, sid, c)) return 0;
+        }
+        return sid;
+    }
+    int mid = yaml_document_add_mapping(&r->doc, NULL, YAML_FLOW_MAPPING_STYLE);
+    for (yaml_node_pair_t *p = n->data.mapping.pairs.start; mid && p < n->data.mapping.pairs.top;
+         p++) {
+        int k = copy_node(r, from, p->key), v = k ? copy_node(r, from, p->value) : 0;
+        if (!v || !yaml_document_append_mapping_pair(&r->doc, mid, k, v)) return 0;
+    }
+    return mid;
+}
+
+/* The node of an override's value: a list or a mapping when it is written
+ * in YAML's flow form ([4, 6, 4, 1], {k: 5}), else the scalar itself. Its
+ * id, or 0 with *rc and the message set. */
+static int add_value(rd *r, const char *arg, const char *value, cfii_status *rc)
+{
+    if (value[0] != '[' && value[0] != '{') {
+        int id = add_scalar(r, value);
+        if (!id) *rc = CFII_ENOMEM;
+        return id;
+    }
+    size_t dl, dc, len = strlen(value);
+    if (too_deep((const unsigned char *)value, len, &dl, &dc)) {
+        cfii_msgf(r->msg, "--set %s: nested deeper than %d levels", arg, MAX_FLOW_DEPTH);
+        *rc = CFII_ESCENARIO;
+        return 0;
+    }
+    yaml_parser_t p;
+    yaml_document_t d;
+    int id = 0;
+    if (!yaml_parser_initialize(&p)) {
+        *rc = CFII_ENOMEM;
+        return 0;
+    }
+    yaml_parser_set_input_string(&p, (const unsigned char *)value, len);
+    if (!yaml_parser_load(&p, &d)) {
+        cfii_msgf(r->msg, "--set %s: the value is not a YAML list or mapping: %s at character %zu",
+                  arg, p.problem ? p.problem : "malformed", p.problem_mark.index + 1);
+        *rc = p.error == YAML_MEMORY_ERROR ? CFII_ENOMEM : CFII_ESCENARIO;
+    } else {
+        yaml_node_t *root = yaml_document_get_root_node(&d);
+        if (root && !(id = copy_node(r, &d, (int)(root - d.nodes.start) + 1))) *rc = CFII_ENOMEM;
+        yaml_document_delete(&d);
+    }
+    yaml_parser_delete(&p);
+    return id;
+}
+
 /* How many mapping values and sequence items refer to node id: more than one
  * when the node is an anchor's, reached again through an alias. */
 static int refs_to(rd *r, int id)
@@ -671,10 +737,12 @@ static cfii_status apply_set(rd *r, int which, const char *arg)
             if (!slot || (is_null(node_at(r, *slot)) && !last)) {
                 /* Missing (or null): add a mapping, or the scalar itself. */
                 int kid = add_scalar(r, parts[i]);
-                int vid = last ? add_scalar(r, value)
-                               : yaml_document_add_mapping(&r->doc, NULL, YAML_BLOCK_MAPPING_STYLE);
+                int vid = !kid ? 0
+                          : last
+                              ? add_value(r, arg, value, &rc)
+                              : yaml_document_add_mapping(&r->doc, NULL, YAML_BLOCK_MAPPING_STYLE);
                 if (!kid || !vid) {
-                    rc = CFII_ENOMEM;
+                    if (!kid || !last) rc = CFII_ENOMEM;
                     goto out;
                 }
                 if (slot) {
@@ -702,16 +770,16 @@ static cfii_status apply_set(rd *r, int which, const char *arg)
             goto out;
         }
         if (last) {
-            if (node_at(r, *slot)->type != YAML_SCALAR_NODE) {
-                cfii_msgf(r->msg, "--set %s: '%s' is %s, only scalars can be set", arg, parts[i],
-                          type_name(node_at(r, *slot)));
+            /* A list or mapping is replaced by one written in brackets. */
+            if (node_at(r, *slot)->type != YAML_SCALAR_NODE && value[0] != '[' && value[0] != '{') {
+                cfii_msgf(r->msg,
+                          "--set %s: '%s' is %s: give the new one in brackets, for example "
+                          "%s=[4, 6, 4, 1]",
+                          arg, parts[i], type_name(node_at(r, *slot)), parts[i]);
                 goto out;
             }
-            int vid = add_scalar(r, value);
-            if (!vid) {
-                rc = CFII_ENOMEM;
-                goto out;
-            }
+            int vid = add_value(r, arg, value, &rc);
+            if (!vid) goto out;
             *slot = vid; /* slots live in the parent's own array, which adding nodes keeps */
             cur = vid;
         } else {
@@ -1782,7 +1850,6 @@ cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scen
 /* libyaml's scanner slows down quadratically with the depth of flow
  * collections ([ and {); a scenario never needs more than a few levels, so
  * deeper nesting is rejected before parsing. Quotes and comments are skipped. */
-#define MAX_FLOW_DEPTH 10000
 
 static int too_deep(const unsigned char *buf, size_t len, size_t *line, size_t *col)
 {

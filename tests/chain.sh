@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The scale scenario of scripts/chain-scenario.py with 5 subsystems (130
+# The scale scenario of dev/chain-scenario.py with 5 subsystems (130
 # states): solver.linear_solver: auto takes KLU on its sparse Jacobian, every
 # subsystem meets its bound (0.05 after 10 s), and the tracking errors agree
 # with a run on dense LU and with a tight run (rtol 1e-10).
@@ -7,7 +7,7 @@
 set -u
 . "$(dirname "$0")/lib.sh"
 start_test "$@"
-python3 "$src/scripts/chain-scenario.py" -m 5 -o "$dir/chain.yaml" && ok || bad "chain-scenario.py failed"
+python3 "$src/dev/chain-scenario.py" -m 5 -o "$dir/chain.yaml" && ok || bad "chain-scenario.py failed"
 expect 0 "chain, defaults" "$cfii" run "$dir/chain.yaml" -q -o "$dir/auto.csv" --summary "$dir/auto.json"
 expect 0 "chain, dense LU" "$cfii" run "$dir/chain.yaml" -q -o "$dir/dense.csv" --set solver.linear_solver=dense
 expect 0 "chain, tight" "$cfii" run "$dir/chain.yaml" -q -o "$dir/tight.csv" --set solver.rtol=1e-10 \

@@ -80,6 +80,21 @@ expect 4 "too few steps" "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/
 grep -q "CV_TOO_MUCH_WORK .*hint: raise solver.max_steps" "$dir/err" && ! grep -q diverges "$dir/err" && ok ||
     bad "max_steps: $(cat "$dir/err")"
 
+# --set takes a list or a mapping in YAML's brackets; output.columns are
+# written in the order given (t first, each once).
+expect 0 "--set a list" "$cfii" run "$src/scenarios/example1.yaml" -q -o - --set time.end=0.02 \
+    --set 'output.columns=[s2.e, x11, "s1.*", x11]' --set 'controller.defaults.c=[5, 5, 5]'
+[ "$(head -n 1 "$dir/out")" = "t,s2.e,x11,s1.yr,s1.y,s1.e,s1.v,s1.u,s1.w,s1.chihat,s1.est1_1,s1.dhat2" ] && ok ||
+    bad "columns in the order given: $(head -n 1 "$dir/out")"
+expect 3 "--set a list of the wrong length" "$cfii" check "$src/scenarios/example1.yaml" \
+    --set 'controller.defaults.c=[4, 6, 4, 1]'
+grep -q -- "--set controller.defaults.c=\[4, 6, 4, 1\]: subsystem 's1': c has 4 values" "$dir/err" && ok ||
+    bad "list --set message: $(cat "$dir/err")"
+expect 3 "--set a scalar over a list" "$cfii" check "$src/scenarios/example1.yaml" --set disturbances.d1.W=5
+grep -q "'W' is a list: give the new one in brackets" "$dir/err" && ok || bad "scalar over a list: $(cat "$dir/err")"
+expect 3 "--set broken brackets" "$cfii" check "$src/scenarios/example1.yaml" --set 'disturbances.d1.W=[[0, 2], [-2, 0]'
+grep -q "the value is not a YAML list or mapping" "$dir/err" && ok || bad "broken brackets: $(cat "$dir/err")"
+
 # --set with an empty value is a lost value, not the default: refused, at
 # the --set argument.
 expect 3 "--set with an empty value" "$cfii" check "$src/scenarios/example1.yaml" --set controller.defaults.k=

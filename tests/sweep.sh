@@ -241,6 +241,23 @@ echo "garbage" >"$dir/baddef/sweep.def"
 grep -q '^r0001,-1,invalid,.*k must be positive' "$dir/mixed/summary.csv" && ok || bad "invalid row: $(cat "$dir/mixed/summary.csv")"
 [ "$(grep -c ',ok,' "$dir/mixed/summary.csv")" = 2 ] && ok || bad "others"
 
+# A failed bound's row names the bound and by how much; a metric without a
+# value (a run that stopped before the settle time) is an empty field, as
+# it is null in the summary JSON, not "nan".
+"$cfii" sweep "$scn" -d "$dir/msgs" --set time.end=12 --set expect.0.max_abs=0.005 \
+    --grid controller.defaults.k=5,200 -q 2>"$dir/err"
+[ $? = 1 ] && ok || bad "bound sweep exit: $(cat "$dir/err")"
+python3 - "$dir/msgs/summary.csv" <<'PY' && ok || bad "bound message or empty metric: $(cat "$dir/msgs/summary.csv")"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert rows[0]["status"] == "bound failed", rows[0]
+assert rows[0]["message"].startswith("bound failed: |s1.e| reaches "), rows[0]["message"]
+assert "above 0.005 on [10, 12] (by " in rows[0]["message"], rows[0]["message"]
+assert rows[1]["status"] == "solver failure" and "diverges" in rows[1]["message"], rows[1]
+assert rows[1]["s1.max_abs_e_after_settle"] == "", rows[1]["s1.max_abs_e_after_settle"]
+assert "nan" not in open(sys.argv[1]).read()
+PY
+
 # --keep-csv keeps each run's CSV, complete, beside its row.
 "$cfii" sweep "$scn" -d "$dir/keep" --set time.end=1 --grid controller.defaults.k=5,6 --keep-csv -q 2>/dev/null
 [ "$(wc -l <"$dir/keep/runs/r0001.csv")" = 102 ] && ok || bad "kept CSV: $(ls "$dir/keep/runs")"

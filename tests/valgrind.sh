@@ -26,7 +26,7 @@ check() {
 check "$src/scenarios/example1.yaml" 0 --summary "$dir/s.json"
 check "$src/scenarios/example1.yaml" 0 --set time.end=2 --set solver.linear_solver=klu \
     --set solver.timing=true --summary "$dir/s.json"
-python3 "$src/scripts/chain-scenario.py" -m 4 -o "$dir/chain.yaml" && ok || bad "chain-scenario.py failed"
+python3 "$src/dev/chain-scenario.py" -m 4 -o "$dir/chain.yaml" && ok || bad "chain-scenario.py failed"
 check "$dir/chain.yaml" 0 --set time.end=2 --summary "$dir/s.json"
 grep -q '"linear_solver": "klu"' "$dir/s.json" && ok || bad "the chain did not use KLU"
 for f in "$src"/tests/data/bad/*.yaml; do

@@ -43,9 +43,10 @@ const char *out_csv_name(const out_run *r);
 /* Whether the CSV is complete under its final name (out_close committed it). */
 int out_csv_complete(const out_run *r);
 
-/* Checks every expect bound; prints each failure to err (if not NULL) and
- * returns CFII_EBOUND if any failed. */
-cfii_status out_check_expect(const out_run *r, FILE *err);
+/* Checks every expect bound; prints each failure to err (if not NULL),
+ * writes them into msg (if not NULL; "bound failed: |s1.e| reaches ... (by
+ * ...)", joined by "; ") and returns CFII_EBOUND if any failed. */
+cfii_status out_check_expect(const out_run *r, FILE *err, cfii_msg *msg);
 
 typedef struct out_meta {
     const char *status;

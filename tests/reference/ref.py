@@ -1039,6 +1039,9 @@ class Integrator:
             if sv.status == "finished":
                 t, y = sv.t, sv.y.copy()
                 record(times[k], y)
+                if self.verbose and k % 10 == 0:
+                    print("  t=%.4g steps=%d rhs=%d h=%.3g" % (t, self.nsteps, self.nfev, sv.h_abs),
+                          file=sys.stderr)
                 k += 1
                 if k < len(times):
                     # keep the solver (history, Jacobian); a clipped last step
