@@ -773,9 +773,9 @@ static cfii_status apply_set(rd *r, int which, const char *arg)
             /* A list or mapping is replaced by one written in brackets. */
             if (node_at(r, *slot)->type != YAML_SCALAR_NODE && value[0] != '[' && value[0] != '{') {
                 cfii_msgf(r->msg,
-                          "--set %s: '%s' is %s: give the new one in brackets, for example "
-                          "%s=[4, 6, 4, 1]",
-                          arg, parts[i], type_name(node_at(r, *slot)), parts[i]);
+                          "--set %s: '%s' is %s: give the new one in brackets ([...] for a "
+                          "list, {...} for a mapping)",
+                          arg, parts[i], type_name(node_at(r, *slot)));
                 goto out;
             }
             int vid = add_value(r, arg, value, &rc);

@@ -1,5 +1,5 @@
 # expect-status: 4
-# expect-message: solver failure at t = 
+# expect-message: the closed loop diverges: s1.v reached
 # expect-at: none
 parameters:
   a: 0.5
