@@ -66,6 +66,7 @@ typedef struct rd {
      * where a required one is pointed at (no_value). */
     yaml_node_t *nullkey[NULLKEYS];
     int nnull;
+    yaml_node_t *tend_node; /* time.end, for what a warning about the run's end says */
 } rd;
 
 /* A gain given as a scalar or as a list (k and c: one value per step). */
@@ -1392,6 +1393,7 @@ static cfii_status read_time(rd *r, yaml_node_t *n)
     if (vals[0] && (rc = get_num(r, vals[0], "time.start", &s->t0))) return rc;
     if (!vals[1]) return err(r, n, "time: missing required key 'end'");
     if ((rc = get_num(r, vals[1], "time.end", &s->tend))) return rc;
+    r->tend_node = vals[1];
     if (!(s->tend > s->t0))
         return err(r, vals[1], "time.end (%g) must be after time.start (%g)", s->tend, s->t0);
     if (vals[2] && (rc = get_num(r, vals[2], "time.step", &s->dt))) return rc;
@@ -1507,6 +1509,15 @@ static cfii_status read_solver(rd *r, yaml_node_t *n)
     return CFII_OK;
 }
 
+/* " (time.end from --set time.end=5)" when an override gave the run's end. */
+static void end_from_set(rd *r, char *buf, size_t size)
+{
+    scn_loc l = loc_of(r, r->tend_node);
+    buf[0] = 0;
+    if (l.set > 0 && (size_t)l.set <= r->s->nsets)
+        snprintf(buf, size, " (time.end from --set %.1200s)", r->s->sets[l.set - 1]);
+}
+
 static cfii_status read_output(rd *r, yaml_node_t *n)
 {
     static const char *const keys[] = {"columns", "precision", "settle", NULL};
@@ -1532,10 +1543,25 @@ static cfii_status read_output(rd *r, yaml_node_t *n)
         s->precision = (int)p;
     }
     if (vals[2]) {
+        /* Outside the run (a --set time.end shortened it, say), as for an
+         * expect window: a warning; before the start it is the start, after
+         * the end the metrics after it have no value. */
         if ((rc = get_num(r, vals[2], "output.settle", &s->settle))) return rc;
-        if (s->settle < s->t0 || s->settle > s->tend)
-            return err(r, vals[2], "output.settle (%g) must lie within [%g, %g]", s->settle, s->t0,
-                       s->tend);
+        char why[1300];
+        end_from_set(r, why, sizeof why);
+        if (s->settle < s->t0) {
+            if ((rc = warn(r, vals[2],
+                           "output.settle (%g) is before the run's start (%g); the "
+                           "metrics after it are taken over the whole run",
+                           s->settle, s->t0)))
+                return rc;
+            s->settle = s->t0;
+        } else if (s->settle > s->tend &&
+                   (rc = warn(r, vals[2],
+                              "output.settle (%g) is after the run's end (%g)%s; the metrics "
+                              "after it have no value",
+                              s->settle, s->tend, why)))
+            return rc;
     }
     return CFII_OK;
 }
@@ -1570,11 +1596,13 @@ static cfii_status read_expect(rd *r, yaml_node_t *n)
             return err(r, vals[2], "%s: before (%g) is earlier than after (%g)", w, e->before,
                        e->after);
         if (e->after > s->tend || e->before < s->t0) {
+            char why[1300];
+            end_from_set(r, why, sizeof why);
             e->skip = 1;
             if ((rc = warn(r, it,
-                           "%s: its window [%g, %g] lies outside the run [%g, %g]; it is "
+                           "%s: its window [%g, %g] lies outside the run [%g, %g]%s; it is "
                            "not checked",
-                           w, e->after, e->before, s->t0, s->tend)))
+                           w, e->after, e->before, s->t0, s->tend, why)))
                 return rc;
         }
     }

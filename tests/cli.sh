@@ -95,6 +95,16 @@ grep -q "'W' is a list: give the new one in brackets" "$dir/err" && ok || bad "s
 expect 3 "--set broken brackets" "$cfii" check "$src/scenarios/example1.yaml" --set 'disturbances.d1.W=[[0, 2], [-2, 0]'
 grep -q "the value is not a YAML list or mapping" "$dir/err" && ok || bad "broken brackets: $(cat "$dir/err")"
 
+# A run shortened by --set below output.settle warns (the metrics after it
+# have no value, null in the summary) as an expect window outside the run
+# does, and both say where the run's end came from.
+expect 0 "settle after the end" "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/st.csv" \
+    --summary "$dir/st.json" --set time.end=5 --set output.settle=8
+grep -q -- "--set output.settle=8: warning: output.settle (8) is after the run's end (5) (time.end from --set time.end=5)" "$dir/err" &&
+    grep -q "lies outside the run \[0, 5\] (time.end from --set time.end=5); it is not checked" "$dir/err" && ok ||
+    bad "settle warning: $(cat "$dir/err")"
+grep -q '"max_abs_e_after_settle": null' "$dir/st.json" && ok || bad "metric after a settle past the end: $(grep after_settle "$dir/st.json")"
+
 # --set with an empty value is a lost value, not the default: refused, at
 # the --set argument.
 expect 3 "--set with an empty value" "$cfii" check "$src/scenarios/example1.yaml" --set controller.defaults.k=
