@@ -223,7 +223,7 @@ target_link_libraries(cfii_core
   PUBLIC SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense
          ${CFII_KLU_SUNDIALS} ${CFII_KLU} muparser::muparser Threads::Threads ${CFII_DEPS} ${LAPACK_LIBRARIES} m)
 
-# libFuzzer targets (scripts/fuzz.sh configures this with clang).
+# libFuzzer targets (dev/fuzz.sh configures this with clang).
 option(CFII_FUZZ "build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 if(CFII_FUZZ)
   target_compile_options(cfii_core PRIVATE -fsanitize=fuzzer-no-link,address,undefined)

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Benchmark of the scale scenario (not a test): the chain of
-# scripts/chain-scenario.py for M = 1, 2, 3, 4, 5, 7, 10, 14, 20 subsystems of
+# dev/chain-scenario.py for M = 1, 2, 3, 4, 5, 7, 10, 14, 20 subsystems of
 # order 4, each run R times (default 3) with cfii's defaults; prints a
 # table of states, Jacobian entries and column groups, the linear solver
 # auto picked, steps, the fastest whole-process wall time (CSV written) and
 # the worst tracking error after 10 s, and plots the time against M into
 # docs/figures/chain-scaling.png. With M = 20 it also times dense LU.
-#   scripts/bench-chain.sh [R]
+#   dev/bench-chain.sh [R]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ -x build/cfii ] || scripts/build.sh >/dev/null
@@ -31,7 +31,7 @@ print("| M | states | Jacobian entries | groups | linear solver | steps | wall t
 print("|---|---|---|---|---|---|---|---|")
 for m in ms:
     scn = f"{d}/chain{m}.yaml"
-    subprocess.run(["scripts/chain-scenario.py", "-m", str(m), "-o", scn], check=True)
+    subprocess.run(["dev/chain-scenario.py", "-m", str(m), "-o", scn], check=True)
     best, j = timed(scn)
     s = j["solver"]
     ny = s["jacobian_nonzeros"]

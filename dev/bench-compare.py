@@ -6,10 +6,10 @@ keeps the drift of a shared virtual machine (20 to 30 % within minutes) out
 of the comparison. Every run writes its CSV and summary into a temporary
 folder; the default run is Example 1 with cfii's defaults.
 
-    scripts/bench-compare.py N BINARY [BINARY...] [-- RUN-ARGUMENTS...]
+    dev/bench-compare.py N BINARY [BINARY...] [-- RUN-ARGUMENTS...]
 
-e.g. scripts/bench-compare.py 300 /tmp/old/build/cfii build/cfii
-     scripts/bench-compare.py 100 A/cfii B/cfii -- scenarios/example1.yaml --set time.end=1e-6
+e.g. dev/bench-compare.py 300 /tmp/old/build/cfii build/cfii
+     dev/bench-compare.py 100 A/cfii B/cfii -- scenarios/example1.yaml --set time.end=1e-6
 """
 import os
 import statistics
@@ -24,7 +24,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 def main():
     argv = sys.argv[1:]
     if len(argv) < 2 or not argv[0].isdigit():
-        print("cfii: usage: scripts/bench-compare.py N BINARY [BINARY...] [-- RUN-ARGUMENTS...]",
+        print("cfii: usage: dev/bench-compare.py N BINARY [BINARY...] [-- RUN-ARGUMENTS...]",
               file=sys.stderr)
         sys.exit(2)
     n = int(argv[0])

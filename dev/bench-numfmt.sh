@@ -5,7 +5,7 @@
 # with cfii's nf_double (src/numfmt.cc, from BUILD's libcfii_core.a), three
 # rounds, and prints the nanoseconds per number of each. BUILD (default
 # build) may be the build folder of another checkout, for a comparison.
-#   scripts/bench-numfmt.sh [CSV] [BUILD]
+#   dev/bench-numfmt.sh [CSV] [BUILD]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${2:-build}

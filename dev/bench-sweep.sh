@@ -2,7 +2,7 @@
 # Benchmark of sweeps (not a test): a 200-run grid over Example 1 (k in 10
 # values, eps in 10, gamma in 2), run with --jobs 1 and with --jobs 2; prints
 # the wall time, runs per second and the speed-up.
-#   scripts/bench-sweep.sh
+#   dev/bench-sweep.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ -x build/cfii ] || scripts/build.sh >/dev/null

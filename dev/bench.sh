@@ -5,7 +5,7 @@
 # time (one more run with solver.timing=true), and the largest deviation of
 # the tracking errors e_j from a tight run (rtol 1e-11), and the start-up: the
 # median of N runs that stop at t0 + 1e-6 s, and of N /bin/true.
-#   scripts/bench.sh [N] [SCENARIO] [--set PATH=VALUE]...
+#   dev/bench.sh [N] [SCENARIO] [--set PATH=VALUE]...
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ -x build/cfii ] || scripts/build.sh >/dev/null

@@ -7,7 +7,7 @@
 # build-fuzz/artifacts/: add it to tests/data/bad/ as a regression file and fix
 # the cause. muparser is linked compiled under AddressSanitizer too
 # (scripts/build-deps.sh --fuzz), so that memory errors inside it show.
-#   scripts/fuzz.sh [SECONDS]
+#   dev/fuzz.sh [SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-60}

@@ -5,13 +5,13 @@
 # part, by the function the sample fell in (self time: no call stacks, which
 # perf cannot unwind reliably here). Time, not instructions: a division or
 # a cache miss costs more than an add, so the shares differ from those of
-# scripts/profile.sh. Both threads are sampled: the run's and the CSV
+# dev/profile.sh. Both threads are sampled: the run's and the CSV
 # writer's, whose signals count with the controller.
 # "Expressions" are muparser's own functions and the libm functions that
 # only muparser calls in the paper's scenarios (sin, cos, pow); the
 # controller's tanh is counted with the controller, and libstdc++'s
 # unnamed internals (to_chars' Ryu) with the CSV.
-#   scripts/profile-time.sh [N] [SCENARIO] [--set PATH=VALUE]...
+#   dev/profile-time.sh [N] [SCENARIO] [--set PATH=VALUE]...
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ -x build/cfii ] || scripts/build.sh >/dev/null

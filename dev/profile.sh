@@ -9,7 +9,7 @@
 # references, signals. A run with a CSV takes its output rows (signals,
 # metrics, formatting) in a thread of its own, which builds a closed loop of
 # its own for them; callgrind counts both threads, and both builds.
-#   scripts/profile.sh [SCENARIO] [--set PATH=VALUE]...
+#   dev/profile.sh [SCENARIO] [--set PATH=VALUE]...
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ -x build/cfii ] || scripts/build.sh >/dev/null

@@ -10,19 +10,19 @@ of 30 or more means that no integrator held to rtol can promise e to much
 better than 30 rtol (docs/solver.md, the Nussbaum variant). Runs two at a
 time; a few seconds for the paper's examples.
 
-    scripts/sensitivity.py [--cfii BIN] [--rel R] SCENARIO [PATH=VALUE]...
+    dev/sensitivity.py [--cfii BIN] [--rel R] SCENARIO [PATH=VALUE]...
 """
 import os
 import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts"))
 from cfiimetrics import (TIGHT, check_settings, e_deviation, plant_states, run_cfii,  # noqa: E402
                          run_ok, script_fail)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-USAGE = "usage: scripts/sensitivity.py [--cfii BIN] [--rel R] SCENARIO [PATH=VALUE]..."
+USAGE = "usage: dev/sensitivity.py [--cfii BIN] [--rel R] SCENARIO [PATH=VALUE]..."
 
 
 def fail(msg, code=2):

@@ -13,7 +13,7 @@ above 1e-4 is partly chance. One run's deviation at rtol 1e-6 is a draw
 from this spread (docs/solver.md), which is what a change of the solver
 should be judged by. Runs two at a time; about 4 s for Example 1.
 
-    scripts/spread.py [--cfii BIN] [--wide] [--scenario FILE --state NAME] [PATH=VALUE]...
+    dev/spread.py [--cfii BIN] [--wide] [--scenario FILE --state NAME] [PATH=VALUE]...
 """
 import os
 import statistics
@@ -21,12 +21,12 @@ import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scripts"))
 from cfiimetrics import (TIGHT, check_settings, e_deviation, plant_states, run_cfii,  # noqa: E402
                          run_ok, script_fail)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-USAGE = ("usage: scripts/spread.py [--cfii BIN] [--wide] [--scenario FILE --state NAME] "
+USAGE = ("usage: dev/spread.py [--cfii BIN] [--wide] [--scenario FILE --state NAME] "
          "[PATH=VALUE]...")
 
 

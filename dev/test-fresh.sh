@@ -8,10 +8,10 @@
 # its own certificate authority. Needs root (debootstrap, chroot, mounts)
 # and about 3 GB in TMPDIR (default /var/tmp); the root is removed at the
 # end unless --keep is given.
-#   scripts/test-fresh.sh bookworm|trixie [--keep]
+#   dev/test-fresh.sh bookworm|trixie [--keep]
 set -euo pipefail
 usage() {
-    echo "cfii: test-fresh.sh: $1 (usage: scripts/test-fresh.sh bookworm|trixie [--keep])" >&2
+    echo "cfii: test-fresh.sh: $1 (usage: dev/test-fresh.sh bookworm|trixie [--keep])" >&2
     exit 2
 }
 [ $# -ge 1 ] || usage "which Debian suite?"

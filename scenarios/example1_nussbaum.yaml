@@ -67,7 +67,7 @@ time: {end: 20, step: 0.01}
 # at 1e-7. The step size is set by a lightly damped closed-loop mode near
 # 770 rad/s, not by the tolerance, so rtol 1e-9 takes 35 % more steps than
 # 1e-6 (48302 against 35715) and lands within 4.0e-6 (docs/accuracy.md,
-# scripts/accuracy.py).
+# dev/accuracy.py).
 solver: {rtol: 1e-9}
 
 # The bound 0.02 of Example 1 does not hold with the Nussbaum law: measured

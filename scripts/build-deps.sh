@@ -259,7 +259,7 @@ muparser_from_source() {
 muparser_from_source muparser "$stamp, static, without OpenMP" -DCMAKE_CXX_FLAGS_RELEASE="$opt"
 
 # --fuzz: muparser once more, compiled with clang under AddressSanitizer
-# (.deps/muparser-asan) for scripts/fuzz.sh, so that the fuzzers also see
+# (.deps/muparser-asan) for dev/fuzz.sh, so that the fuzzers also see
 # memory errors inside muparser: its mupGetErrorMsg writes past its 2048-byte
 # buffer for a long expression, which an uninstrumented build lets corrupt
 # memory unseen until a crash at exit. Without it the fuzzers use the other.

@@ -38,7 +38,7 @@ cfii: either $1,
   or, with a SUNDIALS of your own:
     cmake -S . -B build -DSUNDIALS_DIR=/path/to/sundials/lib/cmake/sundials
     cmake --build build -j 4 && (cd build && ctest -L quick)
-  (README.md, "Building elsewhere").
+  (README.md, "Installing and building elsewhere"; docs/solver.md, "Building elsewhere").
 MSG
 }
 

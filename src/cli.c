@@ -139,10 +139,10 @@ static char *default_output(const char *scenario)
     return out;
 }
 
-static void print_warnings(const scn_scenario *s)
+static void print_warnings(const cfii_warnings *w)
 {
-    for (size_t i = 0; i < s->warnings.n; i++)
-        fprintf(stderr, "cfii: %s\n", s->warnings.items[i]);
+    for (size_t i = 0; i < w->n; i++)
+        fprintf(stderr, "cfii: %s\n", w->items[i]);
 }
 
 /* `cfii check`: load, build and select the columns, as a run would. */
@@ -154,8 +154,9 @@ static int cmd_check(const opts *o)
     size_t *idx = NULL, n = 0;
     cfii_status rc = scn_load(o->scenario, o->sets, o->nsets, &s, &msg);
     if (!rc) {
-        print_warnings(s);
+        print_warnings(&s->warnings);
         rc = cl_build(s, &m, &msg);
+        if (!rc) print_warnings(cl_warnings(m));
     }
     if (!rc) rc = out_select(m, s, &idx, &n, &msg);
     /* The initial state, as a run computes it: an input that is not finite
@@ -430,7 +431,7 @@ static int cmd_sweep(int ac, char **av)
     bo.progress = !quiet && isatty(2);
     const char *scenario = av[optind];
     if ((rc = scn_load(scenario, sets, nsets, &s, &msg))) goto fail;
-    print_warnings(s);
+    print_warnings(&s->warnings);
     rc = sw_build(s, sets, nsets, axes, naxes, list, samples, seed_given, seed, &d, &msg);
     if (rc == CFII_EUSAGE) {
         rc = usage_error("%s", msg.text);
@@ -446,6 +447,7 @@ static int cmd_sweep(int ac, char **av)
         if ((rc = sw_run_sets(d, 0, &rs, &nrs))) goto fail;
         rc = scn_load(scenario, rs, nrs, &s0, &msg);
         if (!rc) rc = cl_build(s0, &m0, &msg);
+        if (!rc) print_warnings(cl_warnings(m0));
         cl_free(m0);
         scn_free(s0);
         sw_free_sets(rs, nrs);

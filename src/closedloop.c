@@ -85,6 +85,7 @@ struct cl_model {
     int bad, bad_deriv;
     size_t bad_idx;
     double bad_t;
+    cfii_warnings warnings; /* what cl_build found doubtful (check_order) */
 };
 
 /* ------------------------------------------------------------ evaluation */
@@ -1070,6 +1071,8 @@ out:
     return rc;
 }
 
+static cfii_status check_order(cl_model *m);
+
 cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg)
 {
     cfii_status rc = CFII_ENOMEM;
@@ -1163,6 +1166,7 @@ cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg)
     if (!(m->scratch = calloc(m->ny, sizeof *m->scratch))) goto out;
     if ((rc = build_columns(m))) goto out;
     if ((rc = mark_rhs_signals(m)) || (rc = build_pattern(m))) goto out;
+    if ((rc = check_order(m))) goto out;
 
     /* Names used by expect and output.columns must exist. */
     rc = CFII_ESCENARIO;
@@ -1181,6 +1185,77 @@ cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg)
 out:
     cl_free(m);
     return rc;
+}
+
+const cfii_warnings *cl_warnings(const cl_model *m)
+{
+    return &m->warnings;
+}
+
+/* Whether expression e uses the name. */
+static int uses(const expr *e, const char *name)
+{
+    for (int i = 0; i < expr_nvars(e); i++)
+        if (!strcmp(expr_var_name(e, i), name)) return 1;
+    return 0;
+}
+
+/* Whether e uses a named signal, through which it may use anything. */
+static int uses_signal(const cl_model *m, const expr *e)
+{
+    for (int i = 0; i < expr_nvars(e); i++) {
+        unsigned cls = 0;
+        if (expr_symtab_lookup(m->st, expr_var_name(e, i), &cls) &&
+            (cls & (EXPR_SIGNAL | EXPR_TSIGNAL)))
+            return 1;
+    }
+    return 0;
+}
+
+/* The plant state a channel measures when its expression is that state's
+ * name, else -1. */
+static long plain_state(const cl_model *m, const expr *meas)
+{
+    if (expr_nvars(meas) != 1 || strcmp(expr_source(meas), expr_var_name(meas, 0))) return -1;
+    for (size_t k = 0; k < m->nx; k++)
+        if (!strcmp(m->s->states[k].name, expr_source(meas))) return (long)k;
+    return -1;
+}
+
+/* The strict-feedback order (docs/model.md section 1): channel i's rate
+ * contains channel i+1's state, the last channel's the subsystem's input.
+ * A channel list in another order is accepted by everything else and
+ * controls badly: a warning at the channel. Channels that measure an
+ * expression, or rates that use a signal, are not judged. */
+static cfii_status check_order(cl_model *m)
+{
+    const scn_scenario *s = m->s;
+    for (size_t j = 0; j < s->nsub; j++) {
+        const cl_subsys *b = &m->subs[j];
+        const scn_subsystem *sc = b->sc;
+        for (int i = 0; i < b->ctl.n; i++) {
+            long k = plain_state(m, b->meas[i]);
+            if (k < 0 || uses_signal(m, m->rate[k])) continue;
+            const char *want = NULL;
+            long next = i + 1 < b->ctl.n ? plain_state(m, b->meas[i + 1]) : -1;
+            if (i + 1 < b->ctl.n && next >= 0)
+                want = s->states[next].name;
+            else if (i + 1 == b->ctl.n)
+                want = s->inputs[sc->input].name;
+            if (!want || uses(m->rate[k], want)) continue;
+            char where[1200];
+            scn_where(s, sc->ch[i].loc, where, sizeof where);
+            cfii_status rc = cfii_warn(
+                &m->warnings,
+                "%s: warning: subsystem '%s', channel %d: the rate of %s does not use %s, %s: the "
+                "controller assumes the strict-feedback order, each channel's rate driven by the "
+                "next channel's state and the last one's by the input (docs/model.md section 1)",
+                where, sc->name, i + 1, s->states[k].name, want,
+                i + 1 < b->ctl.n ? "the state of the next channel" : "the subsystem's input");
+            if (rc) return rc;
+        }
+    }
+    return CFII_OK;
 }
 
 /* An input of subsystem b's controller that is not finite at the start
@@ -1258,6 +1333,7 @@ void cl_free(cl_model *m)
 {
     if (!m) return;
     const scn_scenario *s = m->s;
+    cfii_warnings_clear(&m->warnings);
     for (size_t c = 0; c < m->ncol; c++)
         free(m->cols[c].name);
     free(m->cols);

@@ -52,6 +52,8 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
     for (size_t i = 0; o->diag && i < s->warnings.n; i++)
         fprintf(o->diag, "cfii: %s\n", s->warnings.items[i]);
     if ((rc = cl_build(s, &m, &out->msg))) goto done;
+    for (size_t i = 0; o->diag && i < cl_warnings(m)->n; i++)
+        fprintf(o->diag, "cfii: %s\n", cl_warnings(m)->items[i]);
     if ((rc = out_open(m, s, o->csv, &r, &out->msg))) goto done;
     rc = CFII_ENOMEM;
     out->subnames = calloc(s->nsub, sizeof *out->subnames);

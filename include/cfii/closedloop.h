@@ -19,6 +19,10 @@ typedef struct cl_model cl_model;
 cfii_status cl_build(const scn_scenario *s, cl_model **out, cfii_msg *msg);
 void cl_free(cl_model *m);
 
+/* What cl_build found doubtful but not wrong (a channel list that is not in
+ * the strict-feedback order), as "FILE:LINE:COL: warning: ..." lines. */
+const cfii_warnings *cl_warnings(const cl_model *m);
+
 size_t cl_size(const cl_model *m);
 /* The plant's and the disturbances' exosystem states, which come first. */
 size_t cl_nplant(const cl_model *m);

@@ -2,7 +2,10 @@
 # 3, a regressor (unknown parameters) in every channel, disturbance observers
 # of dimension 2 (harmonic exosystems) and 3 (harmonic plus bias, or three
 # modes), c = (s + 1)^4 (docs/model.md section 10), chihat0 = 1 (section 5),
-# input limits that the initial transient reaches.
+# input limits that the initial transient reaches. The outputs start on their
+# references, with yr_dot(0) = 0: with alpha^f(0) = 0 (section 5) and
+# tau_alpha = 0.01 any initial alpha_1 is amplified about 100-fold per step of
+# the chain, which for n = 3 drives v far beyond any sensible limit.
 name: third_order
 description: Three third-order subsystems, regressors everywhere, observers of dimension 2 and 3.
 
@@ -20,19 +23,19 @@ parameters:
 
 plant:
   states:
-    xa1: {init: 0.5, rate: "xa2 + ta1*sin(xa1)"}
+    xa1: {init: 0, rate: "xa2 + ta1*sin(xa1)"}
     xa2: {init: 0, rate: "xa3 + ta2*xa1*xa2"}
     xa3: {init: 0, rate: "ua + ta3*xa3 + da"}
-    xb1: {init: -0.4, rate: "xb2 + tb1*xb1 + db"}
+    xb1: {init: 0, rate: "xb2 + tb1*xb1 + db"}
     xb2: {init: 0, rate: "xb3 + tb2*sin(xb2)"}
     xb3: {init: 0, rate: "ub + tb3*xa1*xb3"}
-    xc1: {init: 0.3, rate: "xc2 + tc1*xc1^2/(1 + xc1^2)"}
+    xc1: {init: 0, rate: "xc2 + tc1*xc1^2/(1 + xc1^2)"}
     xc2: {init: 0, rate: "xc3 + tc2*xc1*xc2 + dc2"}
     xc3: {init: 0, rate: "uc + tc3a*xc3 + tc3b*xb1 + dc3"}
   inputs:
-    ua: {limit: 25}
+    ua: {limit: 10}
     ub: {limit: 25}
-    uc: {limit: 25}
+    uc: {limit: 4}
 
 disturbances:
   da: {W: [[0, 2], [-2, 0]], C: [1, 0], init: [0.5, 0]}
@@ -50,8 +53,8 @@ controller:
     - name: A
       input: ua
       chihat0: 1
-      yr: "0.5*sin(t)"
-      yr_dot: "0.5*cos(t)"
+      yr: "0.5*(1 - cos(t))"
+      yr_dot: "0.5*sin(t)"
       channels:
         - {state: xa1, phi: ["sin(xa1)"]}
         - {state: xa2, phi: ["xa1*xa2"]}
@@ -61,8 +64,8 @@ controller:
     - name: B
       input: ub
       chihat0: 1
-      yr: "0.4*cos(t)"
-      yr_dot: "-0.4*sin(t)"
+      yr: "0.4*sin(t)^2"
+      yr_dot: "0.4*sin(2*t)"
       channels:
         - state: xb1
           phi: ["xb1"]
@@ -72,8 +75,8 @@ controller:
     - name: C
       input: uc
       chihat0: 1
-      yr: "0.3*sin(0.8*t)"
-      yr_dot: "0.24*cos(0.8*t)"
+      yr: "0.3*(1 - cos(0.8*t))"
+      yr_dot: "0.24*sin(0.8*t)"
       channels:
         - {state: xc1, phi: ["xc1^2/(1 + xc1^2)"]}
         - state: xc2
