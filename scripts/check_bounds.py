@@ -18,7 +18,8 @@ def fail(msg):
 
 
 def main():
-    ap = argparse.ArgumentParser(prog="check_bounds.py", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="check_bounds.py", description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("csv")
     ap.add_argument("--signal", required=True, help="the column to bound")
     ap.add_argument("--max-abs", type=float, required=True, help="the bound B")

@@ -5,7 +5,7 @@ target_compile_options(cfii_testsupport PRIVATE -Wall -Wextra -Werror)
 target_compile_definitions(cfii_testsupport PUBLIC CFII_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(cfii_testsupport PUBLIC cfii_core PkgConfig::CHECK)
 
-foreach(t expr numfmt controller scenario closedloop example1 paper sweep)
+foreach(t expr numfmt controller scenario closedloop example1 paper sweep reference)
   add_executable(check_${t} check_${t}.c)
   target_compile_options(check_${t} PRIVATE -Wall -Wextra -Werror)
   target_link_libraries(check_${t} PRIVATE cfii_testsupport)

@@ -7,10 +7,23 @@ set -u
 start_test "$@"
 cb="$src/scripts/check_bounds.py"
 "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/e1.csv" || bad "run example1"
+# The largest |e| on the window, from the CSV itself: what check_bounds.py
+# must report (the model's own accuracy is the reference test's business).
+largest() {
+    python3 - "$dir/e1.csv" "$1" "$2" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+m = max((abs(float(r[sys.argv[2]])), float(r["t"])) for r in rows if float(r["t"]) >= float(sys.argv[3]))
+print(f"{m[0]:.6g} {m[1]:g}")
+PY
+}
+read -r e1 t1 <<<"$(largest s1.e 10)"
+read -r e2 t2 <<<"$(largest s2.e 10)"
 expect 0 "the paper's bound holds" python3 "$cb" "$dir/e1.csv" --signal s1.e --after 10 --max-abs 0.02
-grep -q "holds: the largest is 0.0114" "$dir/out" && ok || bad "holds message: $(cat "$dir/out")"
+grep -q "holds: the largest is $e1 at t = $t1" "$dir/out" && ok || bad "holds message (want $e1 at $t1): $(cat "$dir/out")"
 expect 1 "a tighter bound breaks" python3 "$cb" "$dir/e1.csv" --signal s2.e --after 10 --before 20 --max-abs 0.005
-grep -q "broken: it reaches 0.00915.* at t = .* (by 0.0041[0-9]" "$dir/out" && ok || bad "broken message: $(cat "$dir/out")"
+by=$(python3 -c "print(f'{$e2 - 0.005:.3g}')")
+grep -q "broken: it reaches $e2 at t = $t2 (by $by)" "$dir/out" && ok || bad "broken message (want $e2 at $t2 by $by): $(cat "$dir/out")"
 # Another tool's CSV: other column names, a bound broken once at t = 2.5.
 printf 'time,err\n0,5\n1,0.01\n2,-0.015\n2.5,0.3\n3,0.001\n' >"$dir/other.csv"
 expect 1 "other tool's CSV" python3 "$cb" "$dir/other.csv" --time time --signal err --after 1 --max-abs 0.02
