@@ -29,9 +29,8 @@ TRAJECTORIES = [
     ("inertia", "tests/data/ref/inertia.yaml", [], 5),
     ("example1_bounding", "scenarios/example1.yaml", [], 10),
     ("example1_nussbaum", "scenarios/example1.yaml", ["controller.last_step=nussbaum"], 10),
-    ("usv_ii", "scenarios/example2_usv.yaml", ["time.end=10", "output.settle=5"], 10),
-    ("usv_lyapunov", "scenarios/example2_usv.yaml",
-     ["controller.adaptation=lyapunov", "time.end=10", "output.settle=5"], 10),
+    ("usv_ii", "scenarios/example2_usv.yaml", [], 10),
+    ("usv_lyapunov", "scenarios/example2_usv.yaml", ["controller.adaptation=lyapunov"], 10),
 ]
 
 RHS_SCENARIOS = ["tests/data/ref/rhs_n1.yaml", "tests/data/ref/rhs_n2.yaml",
