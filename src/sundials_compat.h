@@ -1,9 +1,9 @@
 /*
  * sundials_compat.h: the differences between SUNDIALS 6.x and 7.x that
- * integrator.c meets, in one place; private to the integrator (the only
- * module that includes SUNDIALS' headers). Chosen at compile time from
- * SUNDIALS_VERSION_MAJOR (sundials_config.h); CMakeLists.txt accepts 6.2
- * and later 6.x, and 7.x.
+ * the integrator's files (integrator.c, integ_*.c) meet, in one place;
+ * private to the integrator (the only module that includes SUNDIALS'
+ * headers). Chosen at compile time from SUNDIALS_VERSION_MAJOR
+ * (sundials_config.h); CMakeLists.txt accepts 6.2 and later 6.x, and 7.x.
  *
  * What changed in 7.0 that cfii uses:
  *  - SUNContext_Create takes a SUNComm: SUN_COMM_NULL, not a NULL pointer;
