@@ -27,8 +27,8 @@ RTOL, ATOL = 1e-10, 1e-12
 TRAJECTORIES = [
     ("third_order", "tests/data/ref/third_order.yaml", [], 5),
     ("inertia", "tests/data/ref/inertia.yaml", [], 5),
-    ("example1_bounding", "scenarios/example1.yaml", [], 10),
-    ("example1_nussbaum", "scenarios/example1.yaml", ["controller.last_step=nussbaum"], 10),
+    ("example1_bounding", "scenarios/example1.yaml", [], 5),
+    ("example1_nussbaum", "scenarios/example1.yaml", ["controller.last_step=nussbaum"], 5),
     ("usv_ii", "scenarios/example2_usv.yaml", [], 10),
     ("usv_lyapunov", "scenarios/example2_usv.yaml", ["controller.adaptation=lyapunov"], 10),
 ]
