@@ -295,20 +295,23 @@ message(STATUS "cfii program linked statically: ${CFII_EXE_STATIC}")
 # the program in PREFIX/bin, its man page in PREFIX/share/man/man1, the
 # paper's scenarios in PREFIX/share/cfii/scenarios, the user scripts in
 # PREFIX/share/cfii/scripts and share/cfii/slurm, and wrappers that run them
-# from any folder in PREFIX/bin (cfii-plot, cfii-check-bounds,
-# cfii-slurm-submit). The wrappers find the data folder relative to
-# themselves, so the tree can be moved.
+# from any folder in PREFIX/bin (cfii-plot, cfii-plot-sweep,
+# cfii-check-bounds, cfii-slurm-submit). The wrappers find the data folder
+# relative to themselves, so the tree can be moved.
 include(GNUInstallDirs)
 install(TARGETS cfii RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES docs/cfii.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES scenarios/example1.yaml scenarios/example1_nussbaum.yaml scenarios/example2_usv.yaml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scenarios)
-install(PROGRAMS scripts/plot.py scripts/check_bounds.py DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
-install(FILES scripts/cfiiplot.py scripts/requirements.txt DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
+install(PROGRAMS scripts/plot.py scripts/plot-sweep.py scripts/check_bounds.py
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
+install(FILES scripts/cfiiplot.py scripts/cfiiscenario.py scripts/requirements.txt
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
 install(PROGRAMS scripts/slurm/submit.sh scripts/slurm/sweep.sbatch
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/slurm)
 file(RELATIVE_PATH WRAPPER_REL ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR})
 foreach(w "cfii-plot|scripts/plot.py|\"\${CFII_PYTHON:-python3}\""
+          "cfii-plot-sweep|scripts/plot-sweep.py|\"\${CFII_PYTHON:-python3}\""
           "cfii-check-bounds|scripts/check_bounds.py|\"\${CFII_PYTHON:-python3}\""
           "cfii-slurm-submit|slurm/submit.sh|bash")
   string(REPLACE "|" ";" w "${w}")

@@ -1,6 +1,10 @@
 """Shared helpers of cfii's plot scripts: reading cfii CSV by column name,
-one figure style, and saving every figure as PNG and PDF."""
+one figure style, saving every figure (paper_figures.py: as PNG and PDF;
+plot.py and plot-sweep.py: in the format of the output's extension), and
+the plotted data as JSON."""
 import csv
+import json
+import math
 import os
 import sys
 
@@ -23,13 +27,22 @@ WIDTH_IN, HEIGHT_IN, DPI = 8.0, 6.0, 150  # every figure: 1200 x 900 pixels
 class Run:
     """The columns of one CSV file, by name."""
 
-    def __init__(self, path):
+    def __init__(self, path, partial=False):
+        """partial: the CSV of a run that did not end (OUT.partial), whose
+        last row may be cut short: such a row is left out."""
         self.path = path
         try:
             with open(path, newline="") as f:
                 rows = list(csv.reader(f))
         except OSError as e:
             sys.exit(f"cfii plot: cannot read {path}: {e.strerror}")
+        if partial and len(rows) > 1:
+            try:
+                if len(rows[-1]) != len(rows[0]):
+                    raise ValueError
+                [float(v) for v in rows[-1]]
+            except ValueError:
+                rows.pop()
         if len(rows) < 2:
             sys.exit(f"cfii plot: {path} has no data rows")
         self.names = rows[0]
@@ -75,3 +88,339 @@ def save(fig, outdir, name):
     fig.savefig(os.path.join(outdir, name + ".pdf"), metadata={"CreationDate": None})
     plt.close(fig)
     return png
+
+
+# ------------------------------------------------------------------------
+# plot.py and plot-sweep.py: a figure of stacked panels, the output format
+# by the file's extension, and the plotted data as JSON (--dump-data).
+
+FORMATS = (".png", ".pdf", ".svg")
+# No dates in the files, so that the same runs give the same bytes.
+_METADATA = {".png": {"Software": None}, ".pdf": {"CreationDate": None}, ".svg": {"Date": None}}
+
+
+def panels(n, title, size=None, dpi=DPI, sharex=True):
+    """A figure of n panels above each other (sharing x), laid out by
+    matplotlib's constrained layout: 8 x 6 in for up to 3 panels, 2 in more
+    per panel after that; size (W, H) in inches overrides."""
+    w, h = size or (WIDTH_IN, max(HEIGHT_IN, 2.0 * n))
+    fig, axes = plt.subplots(n, 1, figsize=(w, h), dpi=dpi, squeeze=False, sharex=sharex,
+                             layout="constrained")
+    if title:
+        fig.suptitle(title, fontsize=11)
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+        ax.tick_params(labelsize=8)
+    return fig, list(axes[:, 0])
+
+
+def legend_outside(ax):
+    """The legend right of the axes, where it covers no data."""
+    if any(not h.get_label().startswith("_") for h in ax.get_lines() + ax.collections):
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False,
+                  borderaxespad=0.0, handlelength=2.2)
+
+
+def output_path(out, prog):
+    ext = os.path.splitext(out)[1].lower()
+    if ext not in FORMATS:
+        sys.exit(f"cfii {prog}: {out}: the output's extension chooses its format, one of "
+                 f"{', '.join(FORMATS)}")
+    return ext
+
+
+def write(fig, out, dpi, prog, pdf_beside=True):
+    """Writes the figure to out in the format of its extension; a PNG also
+    as a PDF beside it unless pdf_beside is false. Returns the paths."""
+    ext = output_path(out, prog)
+    d = os.path.dirname(out)
+    if d:
+        os.makedirs(d, exist_ok=True)
+    paths = [out]
+    if ext == ".png" and pdf_beside:
+        paths.append(os.path.splitext(out)[0] + ".pdf")
+    try:
+        for p in paths:
+            e = os.path.splitext(p)[1].lower()
+            fig.savefig(p, dpi=dpi, metadata=_METADATA[e])
+    except OSError as err:
+        sys.exit(f"cfii {prog}: cannot write {err.filename or out}: {err.strerror}")
+    plt.close(fig)
+    return paths
+
+
+def _nums(a):
+    """A JSON list of floats, NaN as null."""
+    return [float(v) if math.isfinite(v) else None
+            for v in np.asarray(a, dtype=float).ravel().tolist()]
+
+
+def dump(fig, path, extra=None):
+    """Writes, per axis, what is drawn: each line's gid, label and x and y
+    arrays, each heat map's grid (with the values its cells stand for), and
+    the axis' labels and limits, as JSON."""
+    axes = []
+    for ax in fig.axes:
+        if getattr(ax, "_colorbar", None) is not None or ax.get_label() == "<colorbar>":
+            continue
+        entry = {"title": ax.get_title(), "xlabel": ax.get_xlabel(), "ylabel": ax.get_ylabel(),
+                 "xlim": _nums(ax.get_xlim()), "ylim": _nums(ax.get_ylim()),
+                 "xscale": ax.get_xscale(), "yscale": ax.get_yscale(), "lines": [], "grids": []}
+        for ln in ax.get_lines():
+            entry["lines"].append({"gid": ln.get_gid(), "label": ln.get_label(),
+                                   "x": _nums(ln.get_xdata()), "y": _nums(ln.get_ydata())})
+        for c in ax.collections:
+            meta = getattr(c, "cfii_grid", None)
+            if meta is not None:
+                z = np.ma.filled(np.ma.asarray(c.get_array(), dtype=float), np.nan)
+                z = z.reshape(len(meta["y"]), len(meta["x"]))
+                entry["grids"].append({"gid": c.get_gid(), "x": meta["x"], "y": meta["y"],
+                                       "z": [_nums(row) for row in z]})
+        axes.append(entry)
+    data = {"title": fig._suptitle.get_text() if fig._suptitle else "", "axes": axes}
+    data.update(extra or {})
+    try:
+        with open(path, "w") as f:
+            json.dump(data, f, indent=1)
+            f.write("\n")
+    except OSError as e:
+        sys.exit(f"cfii plot: cannot write {path}: {e.strerror}")
+
+
+# ------------------------------------------------------------------------
+# The options plot.py and plot-sweep.py share: output, limits and bounds.
+
+PROG = "plot"  # the script's name in messages; plot-sweep.py sets its own
+
+
+def fail(msg):
+    sys.exit(f"cfii {PROG}: {msg}")
+
+
+def warn(msg):
+    print(f"cfii {PROG}: {msg}", file=sys.stderr)
+
+
+def number(text, what):
+    try:
+        v = float(text)
+    except ValueError:
+        fail(f"{what}: '{text}' is not a number")
+    if not math.isfinite(v):
+        fail(f"{what}: '{text}' is not a finite number")
+    return v
+
+
+def interval(text, what):
+    lo, sep, hi = text.partition(":")
+    if not sep:
+        fail(f"{what} {text}: not LO:HI")
+    lo, hi = number(lo, what), number(hi, what)
+    if not lo < hi:
+        fail(f"{what} {text}: LO must be less than HI")
+    return lo, hi
+
+
+def parse_size(text):
+    w, x, h = text.lower().partition("x")
+    if not x:
+        fail(f"--size {text}: not WxH (inches)")
+    w, h = number(w, "--size"), number(h, "--size")
+    if not (w > 0 and h > 0):
+        fail(f"--size {text}: both must be positive")
+    return w, h
+
+
+def add_output_args(ap, what):
+    ap.add_argument("-o", "--output", help="the figure to write: .png (with a .pdf beside it), "
+                    f".pdf or .svg (default: {what})")
+    ap.add_argument("--title", help="the figure's title")
+    ap.add_argument("--dpi", type=float, default=DPI, help=f"pixels per inch of a PNG (default {DPI})")
+    ap.add_argument("--size", metavar="WxH", help="the figure's size in inches (default 8x6)")
+    ap.add_argument("--no-pdf", action="store_true", help="no PDF beside a PNG")
+    ap.add_argument("--dump-data", metavar="FILE.json",
+                    help="also write what is drawn (per axis, each line's gid, label, x and y; "
+                    "each heat map's grid) as JSON")
+
+
+def check_output_args(a, default):
+    if not a.dpi > 0:
+        fail("--dpi must be positive")
+    a.output = a.output or default
+    if not os.path.splitext(a.output)[1]:
+        a.output += ".png"  # as plot.py always did
+    output_path(a.output, PROG)
+    a.size = parse_size(a.size) if a.size else None
+
+
+def finish(fig, a, extra):
+    """--dump-data, then the figure; says what was written."""
+    if a.dump_data:
+        fig.canvas.draw()
+        dump(fig, a.dump_data, extra)
+    paths = write(fig, a.output, a.dpi, PROG, not a.no_pdf)
+    if len(paths) == 2:
+        png = os.path.join(os.path.dirname(a.output) or ".", os.path.basename(a.output))
+        print(f"cfii {PROG}: wrote {png} and {paths[1]}")
+    else:
+        print(f"cfii {PROG}: wrote {paths[0]}")
+
+
+def add_ref_args(ap):
+    ap.add_argument("--scenario", metavar="FILE",
+                    help="the scenario the CSV came from: draw its input limits "
+                    "and expect bounds")
+    ap.add_argument("--set", "-S", action="append", default=[], metavar="PATH=VALUE",
+                    help="cfii's override of a scenario value (with --scenario)")
+    ap.add_argument("--limit", action="append", default=[], metavar="COLUMN=UM",
+                    help="draw +-UM on the panels that show COLUMN")
+    ap.add_argument("--bound", action="append", default=[], metavar="COLUMN=B[@AFTER[:BEFORE]]",
+                    help="draw +-B over AFTER <= t <= BEFORE on the panels that show COLUMN")
+
+
+def parse_limit(text):
+    col, eq, v = text.partition("=")
+    if not eq or not col:
+        fail(f"--limit {text}: not COLUMN=UM")
+    um = number(v, f"--limit {text}")
+    if not um > 0:
+        fail(f"--limit {text}: the limit must be positive")
+    return col, um
+
+
+def parse_bound(text):
+    """COLUMN=B[@AFTER[:BEFORE]] (AFTER or BEFORE may be empty: open)."""
+    col, eq, rest = text.partition("=")
+    if not eq or not col:
+        fail(f"--bound {text}: not COLUMN=B[@AFTER[:BEFORE]]")
+    b, _, window = rest.partition("@")
+    b = number(b, f"--bound {text}")
+    if not b >= 0:
+        fail(f"--bound {text}: the bound must be >= 0")
+    lo, _, hi = window.partition(":")
+    after = number(lo, f"--bound {text}") if lo.strip() else -math.inf
+    before = number(hi, f"--bound {text}") if hi.strip() else math.inf
+    if not after <= before:
+        fail(f"--bound {text}: AFTER must not be greater than BEFORE")
+    return col, after, before, b
+
+
+def refs(a, sets=(), varying=()):
+    """{column: uM} and [(column, after, before, B)] from --scenario (with
+    sets, then --set), --limit and --bound (these replace the scenario's for
+    the same column). varying: the paths a sweep varies; a warning when the
+    limits or bounds depend on one of them."""
+    import cfiiscenario
+    limits, bounds = {}, []
+    if a.set and not a.scenario:
+        fail("--set needs --scenario")
+    if a.scenario:
+        try:
+            limits, bounds, depends = cfiiscenario.read(a.scenario, list(sets) + a.set)
+        except cfiiscenario.ScenarioError as e:
+            fail(f"--scenario: {e} (give the values with --limit COLUMN=UM and --bound "
+                 "COLUMN=B@AFTER:BEFORE instead)")
+        hit = [v for v in varying if any(v == d or v.startswith(d + ".") for d in depends)]
+        if hit:
+            warn(f"the sweep varies {', '.join(hit)}, which the limits or bounds depend on: "
+                 "the lines drawn are the scenario's (with the sweep's --set)")
+    for text in a.limit:
+        col, um = parse_limit(text)
+        limits[col] = um
+    given = [parse_bound(t) for t in a.bound]
+    cols = {b[0] for b in given}
+    return limits, [b for b in bounds if b[0] not in cols] + given
+
+
+def _window(after, before):
+    return f"[{after:g}, {before:g}]"
+
+
+def ref_lines(ax, cols, colour, limits, bounds, lo, hi, xname):
+    """The limit lines (dashed, +-uM over [lo, hi]) and the bound lines
+    (dotted, +-B over the bound's window within [lo, hi]) of the columns
+    cols, in the colour of their column (colour: column -> colour); a line
+    that stands for several columns (the same limit, or the same bound and
+    window) is drawn once, in black, its gid naming them all (limit:C1,C2:+,
+    bound:C1:-). Bounds are over t: none against another x."""
+    lims, bnds = {}, {}
+    for c in cols:
+        if c in limits:
+            lims.setdefault(limits[c], []).append(c)
+        for sig, after, before, b in bounds:
+            if sig != c:
+                continue
+            if xname != "t":
+                warn(f"the bound on {c} is over t, not drawn against {xname}")
+                continue
+            t0, t1 = max(after, lo), min(before, hi)
+            if not t0 < t1:
+                warn(f"the bound |{c}| <= {b:g} on {_window(after, before)} lies outside the "
+                     f"data's t range {_window(lo, hi)}; not drawn")
+                continue
+            bnds.setdefault((b, t0, t1), []).append(c)
+    for um, cs in lims.items():
+        for s in (1, -1):
+            ax.plot([lo, hi], [s * um, s * um], ls="--", lw=0.9,
+                    color=colour[cs[0]] if len(cs) == 1 else "k",
+                    label=f"limit \u00b1{um:g}" + (f" ({', '.join(cs)})" if len(cs) > 1 else "")
+                    if s == 1 else "_nolegend_", gid=f"limit:{','.join(cs)}:{'+' if s == 1 else '-'}")
+    for (b, t0, t1), cs in bnds.items():
+        for s in (1, -1):
+            ax.plot([t0, t1], [s * b, s * b], ls=":", lw=1.5,
+                    color=colour[cs[0]] if len(cs) == 1 else "k",
+                    label=f"bound \u00b1{b:g}" + (f" ({', '.join(cs)})" if len(cs) > 1 else "")
+                    + f", t in {_window(t0, t1)} s" if s == 1 else "_nolegend_",
+                    gid=f"bound:{','.join(cs)}:{'+' if s == 1 else '-'}")
+
+
+def fit_y(ax, xlim):
+    """The y range of what is drawn with x in xlim (matplotlib scales y to
+    all of the data)."""
+    ys = []
+    for ln in ax.get_lines():
+        xd, yd = np.asarray(ln.get_xdata(), float), np.asarray(ln.get_ydata(), float)
+        if ln.get_gid() and ln.get_gid().startswith(("limit:", "bound:")):
+            if xd[0] <= xlim[1] and xd[-1] >= xlim[0]:
+                ys.extend(yd)
+        else:
+            ys.extend(yd[(xd >= xlim[0]) & (xd <= xlim[1])])
+    ys = np.asarray(ys, float)
+    ys = ys[np.isfinite(ys)]
+    if len(ys):
+        lo, hi = float(ys.min()), float(ys.max())
+        pad = 0.05 * (hi - lo) if hi > lo else max(abs(hi), 1.0) * 0.05
+        ax.set_ylim(lo - pad, hi + pad)
+
+
+def add_range_args(ap):
+    ap.add_argument("--xlim", metavar="LO:HI", help="the horizontal range (each panel's y "
+                    "fitted to it, the limit and bound lines cut to it); --xlim=-1:2 for a "
+                    "negative LO")
+    ap.add_argument("--ylim", action="append", default=[], metavar="N=LO:HI",
+                    help="the vertical range of panel N (1 is the top)")
+
+
+def ranges(a, npanels, lo, hi):
+    """(xlim or None, {panel index: ylim}, the span of the reference lines:
+    the data's [lo, hi] within --xlim)."""
+    ylims = {}
+    for text in a.ylim:
+        n, eq, rng = text.partition("=")
+        if not eq or not n.isdigit() or not 1 <= int(n) <= npanels:
+            fail(f"--ylim {text}: not N=LO:HI with N a panel, 1 to {npanels}")
+        ylims[int(n) - 1] = interval(rng, f"--ylim {text}")
+    xlim = interval(a.xlim, "--xlim") if a.xlim else None
+    span = (max(lo, xlim[0]), min(hi, xlim[1])) if xlim else (lo, hi)
+    if not span[0] < span[1]:
+        fail(f"--xlim {a.xlim}: outside the data's range [{lo:g}, {hi:g}]")
+    return xlim, ylims, span
+
+
+def apply_ranges(axes, xlim, ylims, lo, hi):
+    axes[0].set_xlim(*(xlim or (lo, hi)))
+    for i, ax in enumerate(axes):
+        if i in ylims:
+            ax.set_ylim(*ylims[i])
+        elif xlim:
+            fit_y(ax, xlim)

@@ -1,10 +1,21 @@
 #!/usr/bin/env python3
-"""Plots any columns of a cfii CSV (or any CSV with a header row) against t,
-or against another column with --x.
+"""Plots columns of a cfii CSV (or any CSV with a header row) against t, or
+against another column with --x, in one panel or several stacked panels that
+share the horizontal axis, with the input limits and the expect bounds.
 
-    scripts/plot.py CSV COLUMN... [-o OUT.png] [--x COLUMN] [--title TEXT]
+    scripts/plot.py CSV [COLUMN...] [--panel C1,C2,...]... [-o OUT.png|.pdf|.svg]
+                    [--scenario FILE [--set PATH=VALUE]...] [--limit COLUMN=UM]...
+                    [--bound COLUMN=B[@AFTER[:BEFORE]]]... [--xlim LO:HI] [--ylim N=LO:HI]...
+                    [--x COLUMN] [--title TEXT] [--dpi N] [--size WxH] [--no-pdf]
+                    [--dump-data FILE.json]
 
-Writes OUT.png and OUT.pdf (default: the CSV's name with .png).
+The COLUMNs are the first panel, each --panel one more. --scenario reads the
+input limits (drawn at +-uM on every panel that shows S.u or S.v of a
+subsystem S) and the expect bounds (+-max_abs over [after, before]) from
+the scenario, with cfii's --set overrides; --limit and --bound add to them
+or replace them. The output's extension chooses its format; a PNG is also
+written as a PDF beside it unless --no-pdf (default OUT: the CSV's name
+with .png).
 """
 import argparse
 import os
@@ -12,29 +23,50 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import cfiiplot  # noqa: E402
+from cfiiplot import fail  # noqa: E402
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="plot.py", description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog="\n\n".join(__doc__.split("\n\n")[1:]))
     ap.add_argument("csv")
-    ap.add_argument("columns", nargs="+", metavar="COLUMN")
-    ap.add_argument("-o", "--output", help="the PNG to write (a PDF is written beside it)")
-    ap.add_argument("--x", default="t", help="the column on the horizontal axis (default t)")
-    ap.add_argument("--title", help="the figure's title (default: the CSV's name)")
+    ap.add_argument("columns", nargs="*", metavar="COLUMN", help="the first panel's columns")
+    ap.add_argument("--panel", action="append", default=[], metavar="C1,C2,...",
+                    help="one more panel, of these columns (may be repeated)")
+    ap.add_argument("--x", default="t", metavar="COLUMN",
+                    help="the column on the horizontal axis (default t)")
+    cfiiplot.add_ref_args(ap)
+    cfiiplot.add_range_args(ap)
+    cfiiplot.add_output_args(ap, "the CSV's name with .png")
     a = ap.parse_args()
+
+    groups = ([a.columns] if a.columns else []) + [[c.strip() for c in p.split(",") if c.strip()]
+                                                   for p in a.panel]
+    if not groups or not all(groups):
+        fail("name the columns to plot: COLUMN... or --panel C1,C2 (an empty --panel is refused)")
+    cfiiplot.check_output_args(a, os.path.splitext(a.csv)[0] + ".png")
+    limits, bounds = cfiiplot.refs(a)
+
     run = cfiiplot.Run(a.csv)
     x = run[a.x]
-    ys = [run[c] for c in a.columns]
-    fig, axes = cfiiplot.figure(1, 1, a.title or os.path.basename(a.csv))
-    ax = axes[0][0]
-    for c, y in zip(a.columns, ys):
-        ax.plot(x, y, lw=1, label=c)
-    ax.set_xlabel(a.x)
-    ax.legend(fontsize=8)
-    out = a.output or os.path.splitext(a.csv)[0] + ".png"
-    base, _ = os.path.splitext(out)
-    png = cfiiplot.save(fig, os.path.dirname(base) or ".", os.path.basename(base))
-    print(f"cfii plot: wrote {png} and {base}.pdf")
+    for g in groups:
+        for c in g:
+            run[c]  # a missing column is an error before anything is drawn
+    lo, hi = float(x.min()), float(x.max())
+    xlim, ylims, span = cfiiplot.ranges(a, len(groups), lo, hi)
+    fig, axes = cfiiplot.panels(len(groups), a.title or os.path.basename(a.csv), a.size, a.dpi)
+    for ax, cols in zip(axes, groups):
+        colour = {c: f"C{j % 10}" for j, c in enumerate(cols)}
+        for c in cols:
+            ax.plot(x, run[c], lw=1.0, color=colour[c], label=c, gid=f"data:{c}")
+        cfiiplot.ref_lines(ax, cols, colour, limits, bounds, *span, a.x)
+        if len(", ".join(cols)) <= 40:
+            ax.set_ylabel(", ".join(cols), fontsize=8)
+        cfiiplot.legend_outside(ax)
+    axes[-1].set_xlabel("t (s)" if a.x == "t" else a.x, fontsize=9)
+    cfiiplot.apply_ranges(axes, xlim, ylims, lo, hi)
+    cfiiplot.finish(fig, a, {"script": "plot.py", "csv": a.csv, "x": a.x, "panels": groups})
 
 
 if __name__ == "__main__":

@@ -3,8 +3,8 @@
 # user would, from a folder that is neither the source nor the build: the
 # program runs an installed scenario, `man cfii` shows the page, the
 # wrappers run the installed scripts (cfii-check-bounds on the run's CSV,
-# cfii-plot when matplotlib is there), and all of it still works after the
-# prefix is moved.
+# cfii-plot and cfii-plot-sweep when matplotlib is there), and all of it
+# still works after the prefix is moved.
 #   tests/install.sh BUILD_DIR SOURCE_DIR
 set -u
 . "$(dirname "$0")/lib.sh"
@@ -12,13 +12,15 @@ build=$(readlink -f "$1")
 start_test "" "$2"
 prefix="$dir/prefix"
 expect 0 "cmake --install" cmake --install "$build" --prefix "$prefix"
-for f in bin/cfii bin/cfii-plot bin/cfii-check-bounds bin/cfii-slurm-submit share/man/man1/cfii.1 \
-    share/cfii/scenarios/example1.yaml share/cfii/scenarios/example1_nussbaum.yaml \
+for f in bin/cfii bin/cfii-plot bin/cfii-plot-sweep bin/cfii-check-bounds bin/cfii-slurm-submit \
+    share/man/man1/cfii.1 share/cfii/scenarios/example1.yaml share/cfii/scenarios/example1_nussbaum.yaml \
     share/cfii/scenarios/example2_usv.yaml share/cfii/scripts/plot.py share/cfii/scripts/cfiiplot.py \
+    share/cfii/scripts/plot-sweep.py share/cfii/scripts/cfiiscenario.py \
     share/cfii/scripts/check_bounds.py share/cfii/slurm/sweep.sbatch share/cfii/slurm/submit.sh; do
     [ -f "$prefix/$f" ] && ok || bad "not installed: $f"
 done
-for f in bin/cfii bin/cfii-plot bin/cfii-check-bounds bin/cfii-slurm-submit share/cfii/slurm/submit.sh; do
+for f in bin/cfii bin/cfii-plot bin/cfii-plot-sweep bin/cfii-check-bounds bin/cfii-slurm-submit \
+    share/cfii/scripts/plot-sweep.py share/cfii/slurm/submit.sh; do
     [ -x "$prefix/$f" ] && ok || bad "not executable: $f"
 done
 # A dynamically linked cfii finds every shared library without
@@ -69,6 +71,14 @@ used_from() {
     if "$py" -c "import matplotlib" 2>/dev/null; then
         expect 0 "cfii-plot" env CFII_PYTHON="$py" cfii-plot example1.csv s1.e s2.e -o e.png
         [ -s e.png ] && [ -s e.pdf ] && ok || bad "cfii-plot wrote no e.png and e.pdf"
+        expect 0 "cfii-plot with the installed scenario's limits" env CFII_PYTHON="$py" \
+            cfii-plot example1.csv --panel s1.u,s2.u --scenario "$p/share/cfii/scenarios/example1.yaml" \
+            -o u.svg
+        [ -s u.svg ] && ok || bad "cfii-plot wrote no u.svg"
+        expect 0 "a sweep" cfii sweep "$p/share/cfii/scenarios/example1.yaml" -d sw -q \
+            --set time.end=1 --grid controller.defaults.k=4,5
+        expect 0 "cfii-plot-sweep" env CFII_PYTHON="$py" cfii-plot-sweep line sw --metric s1.iae -o k.png
+        [ -s k.png ] && [ -s k.pdf ] && ok || bad "cfii-plot-sweep wrote no k.png and k.pdf"
     else
         echo "install: no matplotlib for $py; cfii-plot not run"
     fi

@@ -1,6 +1,12 @@
 #!/usr/bin/env bash
 # The plot scripts on real runs: every paper figure and the generic plot are
-# written, non-empty, 1200 x 900 pixels, each with its PDF.
+# written, non-empty, 1200 x 900 pixels, each with its PDF; and what
+# plot.py and plot-sweep.py draw (--dump-data: each line's x and y, each heat
+# map's grid) is the CSV's and summary.csv's own values, read here with
+# Python's csv module and combined with its statistics module: the data
+# lines, the input limits at +-uM, the expect bounds at +-max_abs over their
+# windows, a sweep's metric per point, a Monte Carlo band's median and
+# percentiles, the runs that did not end ok left out.
 #   tests/plots.sh CFII SOURCE_DIR
 set -u
 . "$(dirname "$0")/lib.sh"
@@ -18,7 +24,196 @@ mkdir -p "$dir/csv"
 "$cfii" run "$src/scenarios/example2_usv.yaml" -q -o "$dir/csv/usv_c2.csv" && ok || bad "usv c2"
 "$py" "$src/scripts/paper_figures.py" "$dir/csv" "$dir/fig" >"$dir/log" 2>&1 && ok || bad "paper_figures: $(cat "$dir/log")"
 "$py" "$src/scripts/plot.py" "$dir/csv/example1.csv" s1.e s2.e -o "$dir/fig/generic.png" >"$dir/log" 2>&1 && ok || bad "plot.py: $(cat "$dir/log")"
-for name in fig2 fig3 fig4 fig5 fig6 usv_path generic; do
+
+# Short runs of Example 1: one run (its first bound moved into the run,
+# where it holds), a grid sweep with the runs' CSV, and a sweep of which
+# two runs fail (solver.max_steps=2). The scenario's windows start at 10 s,
+# after the end: cfii warns and does not check them.
+ex1="$src/scenarios/example1.yaml"
+short=(--set time.end=2 --set expect.0.after=1 --set expect.0.max_abs=2)
+expect 0 "short run" "$cfii" run "$ex1" -q "${short[@]}" -o "$dir/csv/short.csv"
+expect 0 "sweep" "$cfii" sweep "$ex1" -d "$dir/sweep" --set time.end=2 \
+    --grid controller.defaults.k=4,5,6 --grid controller.defaults.eps=1.5,2 --keep-csv -q
+expect 1 "sweep with failures" "$cfii" sweep "$ex1" -d "$dir/swf" --set time.end=2 \
+    --grid controller.defaults.k=5,6 --grid solver.max_steps=2,50000 --keep-csv -q
+plot() {
+    "$py" "$src/scripts/plot.py" "$@" >"$dir/out" 2>"$dir/err" && ok || bad "plot.py $*: $(cat "$dir/err")"
+}
+sweep() {
+    "$py" "$src/scripts/plot-sweep.py" "$@" >"$dir/out" 2>"$dir/err" && ok ||
+        bad "plot-sweep.py $*: $(cat "$dir/err")"
+}
+plot "$dir/csv/short.csv" --panel s1.e,s2.e --panel s1.u,s2.u --panel s1.v --scenario "$ex1" \
+    "${short[@]:2}" --bound s2.e=0.5@0.5:1.5 -o "$dir/fig/panels.svg" --dump-data "$dir/panels.json"
+plot "$dir/csv/short.csv" s1.e s2.e --panel s1.u,s2.u --limit s1.u=80 --limit s2.u=170 \
+    --bound s1.e=2@1 --xlim 0.5:1.5 -o "$dir/fig/zoom.pdf" --dump-data "$dir/zoom.json"
+sweep line "$dir/sweep" --metric s1.iae --metric s2.max_abs_e -o "$dir/fig/line.png" \
+    --dump-data "$dir/line.json"
+sweep heat "$dir/sweep/summary.csv" --metric s2.iae -o "$dir/fig/heat.png" --dump-data "$dir/heat.json"
+sweep band "$dir/sweep" --signal s1.e --signal s1.u --scenario "$ex1" -o "$dir/fig/band.png" \
+    --dump-data "$dir/band.json"
+grep -q "lies outside the data's t range \[0, 2\]; not drawn" "$dir/err" && ok ||
+    bad "band: no word on the bounds outside the run: $(cat "$dir/err")"
+sweep heat "$dir/swf" --metric s1.iae -o "$dir/fig/heat-failed.svg" --dump-data "$dir/heat-failed.json"
+grep -q "left out 2 of 4 runs whose status is not ok (solver failure: 2)" "$dir/err" && ok ||
+    bad "heat: failed runs not counted: $(cat "$dir/err")"
+sweep band "$dir/swf" --all --signal s1.e -o "$dir/fig/band-all.svg" --dump-data "$dir/band-all.json"
+grep -q "left out" "$dir/err" && bad "band --all left runs out: $(cat "$dir/err")" || ok
+
+"$py" - "$dir" "$cfii" "$src" >"$dir/checks" 2>&1 <<'PY'
+import csv, json, math, os, statistics, subprocess, sys
+d, cfii, src = sys.argv[1:]
+sys.path.insert(0, os.path.join(src, "scripts"))
+import cfiiscenario  # noqa: E402
+
+def check(cond, what):
+    print("ok" if cond else f"FAIL: {what}")
+
+def columns(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return {n: [float(r[i]) for r in rows[1:]] for i, n in enumerate(rows[0])}
+
+def summary(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+def load(name):
+    with open(os.path.join(d, name)) as f:
+        return json.load(f)
+
+def lines(ax):
+    return {ln["gid"]: ln for ln in ax["lines"]}
+
+def close(a, b, tol=1e-12):
+    return len(a) == len(b) and all(
+        (x is None and y is None) or (x is not None and y is not None
+                                      and abs(x - y) <= tol * max(1.0, abs(y)))
+        for x, y in zip(a, b))
+
+# plot.py: three panels over the whole run.
+run = columns(os.path.join(d, "csv", "short.csv"))
+t = run["t"]
+p = load("panels.json")
+check(len(p["axes"]) == 3, f"panels: {len(p['axes'])} axes, want 3")
+want = [["s1.e", "s2.e"], ["s1.u", "s2.u"], ["s1.v"]]
+for ax, cols in zip(p["axes"], want):
+    ls = lines(ax)
+    check([g for g in ls if g.startswith("data:")] == [f"data:{c}" for c in cols],
+          f"panel {cols}: data lines {list(ls)}")
+    for c in cols:
+        ln = ls.get(f"data:{c}", {"x": [], "y": []})
+        check(ln["x"] == t and ln["y"] == run[c], f"panel {cols}: {c} is not the CSV's")
+check(p["axes"][-1]["xlabel"] == "t (s)", f"x label {p['axes'][-1]['xlabel']!r}")
+check(p["axes"][0]["xlim"] == [t[0], t[-1]], f"x range {p['axes'][0]['xlim']}")
+# The limits: +-uM over the run, uM the largest |u| of a saturated input.
+ls1, ls2 = lines(p["axes"][1]), lines(p["axes"][2])
+for c, um in (("s1.u", 80), ("s2.u", 170)):
+    check(max(abs(v) for v in run[c]) == um, f"{c} does not reach {um}")
+    for s in "+-":
+        ln = ls1.get(f"limit:{c}:{s}")
+        check(ln is not None and ln["y"] == [float(f"{s}{um}")] * 2 and ln["x"] == [t[0], t[-1]],
+              f"limit {s}{um} of {c}: {ln}")
+for s in "+-":
+    ln = ls2.get(f"limit:s1.v:{s}")
+    check(ln is not None and ln["y"] == [float(f"{s}80")] * 2, f"limit of s1.v: {ln}")
+check(not any(g.startswith("bound:") for g in list(ls1) + list(ls2)), "a bound on an input panel")
+# The bounds: the scenario's first (moved by --set to |s1.e| <= 2 after 1),
+# which holds, and --bound's |s2.e| <= 0.5 on [0.5, 1.5].
+ls0 = lines(p["axes"][0])
+inside = [abs(e) for tt, e in zip(t, run["s1.e"]) if 1 <= tt <= 2]
+check(inside and max(inside) <= 2 < max(abs(e) for e in run["s1.e"]),
+      "the test's bound |s1.e| <= 2 after 1 s does not hold, or holds everywhere")
+for c, b, w in (("s1.e", 2.0, [1.0, t[-1]]), ("s2.e", 0.5, [0.5, 1.5])):
+    for s in (1, -1):
+        ln = ls0.get(f"bound:{c}:{'+' if s == 1 else '-'}")
+        check(ln is not None and ln["y"] == [s * b] * 2 and ln["x"] == w, f"bound of {c}: {ln}")
+with open(os.path.join(d, "fig", "panels.svg")) as f:
+    check("<svg" in f.read(2000), "panels.svg is not SVG")
+check(not os.path.exists(os.path.join(d, "fig", "panels.pdf")), "a PDF beside an SVG")
+# --xlim: the range, limit lines cut to it, each panel's y fitted to what it shows there.
+z = load("zoom.json")
+check(all(ax["xlim"] == [0.5, 1.5] for ax in z["axes"]), "zoom: x range")
+zl = lines(z["axes"][1])
+check(zl.get("limit:s1.u:+", {}).get("x") == [0.5, 1.5], f"zoom: limit line {zl.get('limit:s1.u:+')}")
+shown = [v for c in ("s1.e", "s2.e") for tt, v in zip(t, run[c]) if 0.5 <= tt <= 1.5] + [2, -2]
+lo, hi = z["axes"][0]["ylim"]
+check(lo <= min(shown) and hi >= max(shown) and hi - lo < 1.2 * (max(shown) - min(shown)),
+      f"zoom: y range {lo, hi} for the values {min(shown), max(shown)}")
+with open(os.path.join(d, "fig", "zoom.pdf"), "rb") as f:
+    check(f.read(5) == b"%PDF-", "zoom.pdf is not PDF")
+
+# The scenario reader against cfii: the expect bounds of the installed
+# scenarios as cfii's summary reports them.
+for name in ("example1", "example1_nussbaum", "example2_usv"):
+    path = os.path.join(src, "scenarios", name + ".yaml")
+    js = os.path.join(d, name + ".json")
+    subprocess.run([cfii, "run", path, "-q", "--set", "time.end=0.1", "-o", os.devnull,
+                    "--summary", js], stderr=subprocess.DEVNULL)
+    with open(js) as f:
+        theirs = [(e["signal"], e["after"], e["max_abs"]) for e in json.load(f)["expect"]]
+    ours = [(s, a, b) for s, a, _, b in cfiiscenario.read(path)[1]]
+    check(ours == theirs, f"{name}: the reader's bounds {ours}, cfii's {theirs}")
+
+# plot-sweep.py line: per eps, the metric against k, each point its run's.
+rows = summary(os.path.join(d, "sweep", "summary.csv"))
+ks, epss = ["4", "5", "6"], ["1.5", "2"]
+val = {(r["controller.defaults.k"], r["controller.defaults.eps"]): r for r in rows}
+check(len(rows) == 6 and set(val) == {(k, e) for k in ks for e in epss}, "sweep: not 6 runs")
+ln = load("line.json")
+check(len(ln["axes"]) == 2, "line: not 2 panels")
+for ax, m in zip(ln["axes"], ("s1.iae", "s2.max_abs_e")):
+    ls = lines(ax)
+    check(sorted(ls) == sorted(f"{m}|{e}" for e in epss), f"line {m}: lines {list(ls)}")
+    for e in epss:
+        l1 = ls.get(f"{m}|{e}", {})
+        check(l1.get("x") == [4.0, 5.0, 6.0] and l1.get("y") == [float(val[k, e][m]) for k in ks],
+              f"line {m}, eps {e}: {l1}")
+    check(ax["ylabel"] == m, f"line: y label {ax['ylabel']}")
+check(ln["axes"][-1]["xlabel"] == "controller.defaults.k", "line: x label")
+# heat: the grid, rows eps, columns k.
+h = load("heat.json")["axes"][0]["grids"]
+check(len(h) == 1 and h[0]["x"] == ks and h[0]["y"] == epss
+      and h[0]["z"] == [[float(val[k, e]["s2.iae"]) for k in ks] for e in epss], f"heat: {h}")
+# band: median and 5-95 % of the six runs' CSV at every sample time, the limit +-80.
+runs = [columns(os.path.join(d, "sweep", "runs", r["run"] + ".csv")) for r in rows]
+b = load("band.json")
+check(sorted(b["runs"]["all"]) == sorted(r["run"] for r in rows), f"band: runs {b['runs']}")
+for ax, sig in zip(b["axes"], ("s1.e", "s1.u")):
+    ls = lines(ax)
+    per_t = list(zip(*(r[sig] for r in runs)))
+    q = [statistics.quantiles(v, n=20, method="inclusive") for v in per_t]
+    for gid, want in ((f"median:{sig}", [statistics.median(v) for v in per_t]),
+                      (f"p5:{sig}", [x[0] for x in q]), (f"p95:{sig}", [x[18] for x in q])):
+        got = ls.get(gid, {})
+        check(got.get("x") == runs[0]["t"] and close(got.get("y", []), want), f"band: {gid}")
+    check(not any(g.startswith("bound:") for g in ls), "band: a bound outside the run drawn")
+bl = lines(b["axes"][1])
+check(all(bl.get(f"limit:s1.u:{s}", {}).get("y") == [v, v] for s, v in (("+", 80.0), ("-", -80.0))),
+      "band: the limit of s1.u")
+# The failed runs: their cells without a value, the others' their runs';
+# with --all, every run in the band, the partial CSVs too.
+rows = summary(os.path.join(d, "swf", "summary.csv"))
+st = {(r["controller.defaults.k"], r["solver.max_steps"]): r for r in rows}
+check(sorted(r["status"] for r in rows) == ["ok", "ok", "solver failure", "solver failure"]
+      and all(r["status"] == "ok" for (_, m), r in st.items() if m == "50000"),
+      f"swf: statuses {[r['status'] for r in rows]}")
+h = load("heat-failed.json")["axes"][0]["grids"][0]
+check(h["x"] == ["5", "6"] and h["y"] == ["2", "50000"]
+      and h["z"] == [[None, None], [float(st[k, "50000"]["s1.iae"]) for k in ("5", "6")]],
+      f"heat of the failed sweep: {h}")
+b = load("band-all.json")
+check(sorted(b["runs"]["all"]) == ["r0000", "r0001", "r0002", "r0003"], f"band --all: {b['runs']}")
+PY
+while IFS= read -r line; do
+    case $line in
+    ok) ok ;;
+    *) bad "${line#FAIL: }" ;;
+    esac
+done <"$dir/checks"
+grep -q "^ok$" "$dir/checks" || bad "the checks did not run"
+
+for name in fig2 fig3 fig4 fig5 fig6 usv_path generic line heat band; do
     png="$dir/fig/$name.png"
     size=$("$py" - "$png" <<'PY'
 import struct, sys
@@ -32,7 +227,15 @@ PY
     [ "$(stat -c %s "$png" 2>/dev/null || echo 0)" -gt 20000 ] && ok || bad "$name.png is (nearly) empty"
     [ -s "$dir/fig/$name.pdf" ] && ok || bad "$name.pdf missing"
 done
-# A missing column is a clear error, not a traceback.
+# Clear errors, not tracebacks: a missing column, a metric that is not one,
+# a band without the runs' CSV, an output format that is not known.
 "$py" "$src/scripts/plot.py" "$dir/csv/example1.csv" nosuch -o "$dir/x.png" 2>"$dir/err"
 [ $? != 0 ] && grep -q "has no column 'nosuch'" "$dir/err" && ok || bad "missing column: $(cat "$dir/err")"
+"$py" "$src/scripts/plot.py" "$dir/csv/example1.csv" s1.e -o "$dir/x.jpg" 2>"$dir/err"
+[ $? != 0 ] && grep -q "extension chooses its format" "$dir/err" && ok || bad ".jpg: $(cat "$dir/err")"
+"$py" "$src/scripts/plot-sweep.py" heat "$dir/sweep" --metric nosuch -o "$dir/x.png" 2>"$dir/err"
+[ $? != 0 ] && grep -q "not a metric of" "$dir/err" && ok || bad "no metric: $(cat "$dir/err")"
+mkdir "$dir/nocsv" && cp "$dir/sweep/summary.csv" "$dir/nocsv/"
+"$py" "$src/scripts/plot-sweep.py" band "$dir/nocsv" --signal s1.e 2>"$dir/err"
+[ $? != 0 ] && grep -q "keep-csv" "$dir/err" && ok || bad "band without CSV: $(cat "$dir/err")"
 finish
