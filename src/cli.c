@@ -172,7 +172,7 @@ static int cmd_check(const opts *o)
         fprintf(stderr, "cfii: %s\n", msg.text);
     else if (!o->quiet)
         printf("cfii: %s is valid: %zu plant states, %zu subsystems, %zu closed-loop states, %zu "
-               "signals\n",
+               "CSV columns\n",
                s->path, s->nstate, s->nsub, cl_size(m), cl_ncolumns(m));
     free(idx);
     cl_free(m);
@@ -222,9 +222,14 @@ static int cmd_run(const opts *o)
     } else if (rc && rc != CFII_EBOUND) {
         fprintf(stderr, "cfii: %s\n", res.msg.text[0] ? res.msg.text : cfii_status_str(rc));
     } else if (!o->quiet) {
-        fprintf(stderr, "cfii: %s: %g s simulated in %.3g s (%ld steps)%s%s\n", o->scenario,
-                res.t_reached, res.wall_time, res.stats.steps, res.csv_name ? ", wrote " : "",
-                res.csv_name ? res.csv_name : "");
+        char bounds[80] = "";
+        if (res.nexpect && rc == CFII_OK)
+            snprintf(bounds, sizeof bounds, ", %s hold%s",
+                     res.nexpect == 1 ? "the expect bound" : "all expect bounds",
+                     res.nexpect == 1 ? "s" : "");
+        fprintf(stderr, "cfii: %s: %g s simulated in %.3g s (%ld steps)%s%s%s\n", o->scenario,
+                res.t_reached, res.wall_time, res.stats.steps, bounds,
+                res.csv_name ? ", wrote " : "", res.csv_name ? res.csv_name : "");
     }
     run_outcome_clear(&res);
     free(csv);

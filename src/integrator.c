@@ -408,13 +408,17 @@ cvfail : {
     }
     char *fname = CVodeGetReturnFlagName(flag); /* malloc'd by SUNDIALS */
     char grew[512];
+    int chihat0_zero = 0; /* the bounding law starts at w = 0 and catches up late */
+    for (size_t j = 0; j < s->nsub; j++)
+        chihat0_zero |= s->subs[j].chihat0 == 0 && s->last_step == SCN_LAST_BOUNDING;
     if (cl_diverged(m, N_VGetArrayPointer(y0), N_VGetArrayPointer(y), grew, sizeof grew))
         /* Not the tolerances: the loop itself runs away. */
         cfii_msgf(msg,
                   "the closed loop diverges: %s by t = %.9g, where the solver gave up (%s)%s; "
                   "hint: the gains, not the solver: c must be Hurwitz (a warning says when it is "
-                  "not), then a smaller k, eps or gamma, chihat0: 1 (docs/model.md section 10)",
-                  grew, (double)t, fname ? fname : "?", bad);
+                  "not), then a smaller k, eps or gamma, a larger h (a saturated input winds v "
+                  "up)%s (docs/model.md section 10)",
+                  grew, (double)t, fname ? fname : "?", bad, chihat0_zero ? ", chihat0: 1" : "");
     else
         cfii_msgf(msg, "solver failure at t = %.9g: %s (%s)%s; hint: %s", (double)tc,
                   fname ? fname : "?", u.errbuf[0] ? u.errbuf : "no detail", bad,

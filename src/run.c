@@ -80,8 +80,22 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
     }
     out->wall_time = cfii_now() - w0;
     out->t_reached = out_t_reached(r);
-    for (size_t j = 0; j < s->nsub; j++)
+    for (size_t j = 0; j < s->nsub; j++) {
         out_metrics(r, j, &out->metrics[j]);
+        /* An input at its limit most of the run: the loop ran open, which
+         * an otherwise clean exit would not say. */
+        const double span = out->t_reached - s->t0, sat = out->metrics[j].sat_time;
+        if (o->diag && span > 0 && sat > 0.5 * span)
+            fprintf(
+                o->diag,
+                "cfii: warning: subsystem '%s': its input was at its limit for %.0f %% of the "
+                "run (%g of %g s): the loop ran open; a larger limit, smaller gains or a larger "
+                "h (docs/tutorial.md, section 7)\n",
+                s->subs[j].name, 100 * sat / span, sat, span);
+    }
+    out->nexpect = 0;
+    for (size_t i = 0; i < s->nexpect; i++)
+        out->nexpect += !s->expects[i].skip;
     cfii_msg bmsg = {{0}};
     cfii_status rc_bound = rc ? CFII_OK : out_check_expect(r, o->diag, &bmsg);
     if (o->summary) {

@@ -303,16 +303,33 @@ static cfii_status read_inertia(rd *r, yaml_node_t *n)
     return rc;
 }
 
-static cfii_status hurwitz_warn(rd *r, yaml_node_t *at, const double *A, int dim, const char *what)
+/* Warns at `at` when A is not Hurwitz: "<what> is not Hurwitz (...)<then>". */
+static cfii_status hurwitz_warn(rd *r, yaml_node_t *at, const double *A, int dim, const char *what,
+                                const char *then)
 {
     double mr;
     cfii_status rc = la_max_real_eig(A, dim, &mr);
     if (rc == CFII_ESCENARIO) return scn_warn(r, at, "%s: eigenvalues could not be computed", what);
     if (rc) return rc;
     if (mr >= 0)
-        return scn_warn(r, at, "%s is not Hurwitz (largest real part of its eigenvalues: %g)", what,
-                        mr);
+        return scn_warn(r, at, "%s is not Hurwitz (largest real part of its eigenvalues: %g)%s",
+                        what, mr, then);
     return CFII_OK;
+}
+
+/* The first node at or under n that an override gave (a whole list, or one
+ * item of it), or NULL: where a warning about values that came from the
+ * command line should point. */
+static yaml_node_t *given_by_set(rd *r, yaml_node_t *n)
+{
+    if (!n) return NULL;
+    if (scn_loc_of(r, n).set) return n;
+    if (n->type == YAML_SEQUENCE_NODE)
+        for (size_t i = 0; i < scn_seq_len(n); i++) {
+            yaml_node_t *g = given_by_set(r, scn_seq_item(r, n, i));
+            if (g) return g;
+        }
+    return NULL;
 }
 
 static cfii_status read_observer(rd *r, yaml_node_t *n, const char *where, scn_channel *c)
@@ -348,7 +365,11 @@ static cfii_status read_observer(rd *r, yaml_node_t *n, const char *where, scn_c
             A[i * c->r + j] = c->W[i * c->r + j] - c->Gamma[i] * c->C[j];
     char what[400];
     snprintf(what, sizeof what, "%s: the observer matrix W - Gamma C", w);
-    rc = hurwitz_warn(r, n, A, c->r, what);
+    yaml_node_t *at = NULL;
+    for (int k = 0; k < 3 && !at; k++)
+        at = given_by_set(r, vals[k]);
+    rc = hurwitz_warn(r, at ? at : n, A, c->r, what,
+                      ": the observer's error does not decay; choose Gamma so that it is");
     free(A);
     return rc;
 }
@@ -481,8 +502,24 @@ static cfii_status read_subsystem(rd *r, yaml_node_t *n, size_t idx, const gains
                 rc = CFII_ENOMEM;
             } else {
                 la_companion(sub->c, n1, A);
-                snprintf(w, sizeof w, "%s: c_1..c_%d (the matrix A of (48))", where, n1);
-                rc = hurwitz_warn(r, AT(g.c), A, n1, w);
+                /* Named by its polynomial, s^(n+1) + c_1 s^n + ... + c_(n+1), and
+                 * with the remedy: the auxiliary system xi would grow. */
+                char poly[600] = "", wc[1200], then[200];
+                size_t used = (size_t)snprintf(poly, sizeof poly, "s^%d", n1);
+                for (int i = 0; i < n1 && used < sizeof poly; i++) {
+                    const int p = n1 - 1 - i;
+                    used += (size_t)snprintf(poly + used, sizeof poly - used, " %c %g%s%.0d",
+                                             sub->c[i] < 0 ? '-' : '+', fabs(sub->c[i]),
+                                             p ? (p > 1 ? " s^" : " s") : "", p > 1 ? p : 0);
+                }
+                snprintf(wc, sizeof wc,
+                         "%s: the polynomial %s of c_1..c_%d (the matrix A of the paper's (48))",
+                         where, poly, n1);
+                snprintf(then, sizeof then,
+                         ": the auxiliary system xi grows without bound; take c from (s + 1)^%d, "
+                         "the binomial coefficients (docs/model.md section 10)",
+                         n1);
+                rc = hurwitz_warn(r, AT(g.c), A, n1, wc, then);
                 free(A);
             }
         }

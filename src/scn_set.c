@@ -254,15 +254,8 @@ cfii_status scn_apply_set(rd *r, int which, const char *arg)
             goto out;
         }
         if (last) {
-            /* A list or mapping is replaced by one written in brackets. */
-            if (scn_node_at(r, *slot)->type != YAML_SCALAR_NODE && value[0] != '[' &&
-                value[0] != '{') {
-                cfii_msgf(r->msg,
-                          "--set %s: '%s' is %s: give the new one in brackets ([...] for a "
-                          "list, {...} for a mapping)",
-                          arg, parts[i], scn_type_name(scn_node_at(r, *slot)));
-                goto out;
-            }
+            /* Any node is replaced, a scalar by a scalar or a list (c: 8 or
+             * c: [4, 6, 4, 1]); the key's reader checks the kind. */
             int vid = add_value(r, arg, value, &rc);
             if (!vid) goto out;
             *slot = vid; /* slots live in the parent's own array, which adding nodes keeps */

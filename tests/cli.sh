@@ -91,7 +91,8 @@ expect 3 "--set a list of the wrong length" "$cfii" check "$src/scenarios/exampl
 grep -q -- "--set controller.defaults.c=\[4, 6, 4, 1\]: subsystem 's1': c has 4 values" "$dir/err" && ok ||
     bad "list --set message: $(cat "$dir/err")"
 expect 3 "--set a scalar over a list" "$cfii" check "$src/scenarios/example1.yaml" --set disturbances.d1.W=5
-grep -q "'W' is a list: give the new one in brackets" "$dir/err" && ok || bad "scalar over a list: $(cat "$dir/err")"
+grep -q -- "--set disturbances.d1.W=5: W must be a list, not a scalar" "$dir/err" && ok || bad "scalar over a list: $(cat "$dir/err")"
+expect 0 "--set a gain list to one number" "$cfii" check "$src/tests/data/mimo3.yaml" --set controller.subsystems.2.c=3
 expect 3 "--set broken brackets" "$cfii" check "$src/scenarios/example1.yaml" --set 'disturbances.d1.W=[[0, 2], [-2, 0]'
 grep -q "the value is not a YAML list or mapping" "$dir/err" && ok || bad "broken brackets: $(cat "$dir/err")"
 
@@ -189,7 +190,8 @@ while [ "$(wc -l <"$dir/fifo-rows.csv")" -lt 2 ] && kill -0 "$p" 2>/dev/null; do
 kill -TERM "$p"
 wait "$p"
 rc=$?
-wait "$reader"
+kill "$reader" 2>/dev/null # had the run died before it opened the FIFO, cat would wait on
+wait "$reader" 2>/dev/null
 [ "$rc" = 143 ] && grep -q "the samples up to the interruption are in $dir/fifo" "$dir/err" && ok ||
     bad "a run into a FIFO stopped: exit $rc: $(cat "$dir/err")"
 expect 3 "/dev/zero as a scenario" "$cfii" check /dev/zero

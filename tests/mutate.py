@@ -309,9 +309,27 @@ def copy_tree(work):
     os.symlink(os.path.join(ROOT, ".deps"), os.path.join(work, ".deps"))
 
 
-def run_tests(build, log):
+# Each test's time on the unmutated tree; a mutant that makes a test take
+# ten times as long (and a minute at least) is stopped and counted as
+# killed: a simulation that a wrong equation makes stiff or chaotic may
+# otherwise run for hours. The tests themselves have no time limit.
+BASE = {}
+
+
+def run_tests(build, log, measure=False):
     for t in TESTS:
-        rc = sh(["ctest", "-R", "^%s$" % t, "--output-on-failure"], build, log)
+        t0 = time.time()
+        limit = None if measure else max(60, 10 * BASE.get(t, 6))
+        try:
+            with open(log, "a") as f:
+                rc = subprocess.run(["ctest", "-R", "^%s$" % t, "--output-on-failure"], cwd=build,
+                                    stdout=f, stderr=subprocess.STDOUT, timeout=limit,
+                                    start_new_session=True).returncode
+        except subprocess.TimeoutExpired:
+            subprocess.run(["pkill", "-KILL", "-f", build], check=False)
+            return t + " (timeout)"
+        if measure:
+            BASE[t] = time.time() - t0
         if rc != 0:
             return t
     return None
@@ -344,7 +362,7 @@ def main():
             sh(["cmake", "--build", build, "-j2"], work, log):
         sys.exit("the unmutated tree does not build: see " + log)
     t0 = time.time()
-    first = run_tests(build, log)
+    first = run_tests(build, log, measure=True)
     if first:
         sys.exit("the unmutated tree fails %s: see %s" % (first, log))
     print("baseline: every test passes (%.0f s)" % (time.time() - t0), flush=True)

@@ -32,6 +32,7 @@ typedef struct run_outcome {
     out_submetrics *metrics; /* nsub, when the run started */
     char *csv_name;          /* where the CSV is now (final or partial), or NULL */
     int csv_complete;        /* csv_name is the final name, the CSV complete */
+    size_t nexpect;          /* the expect bounds checked (their windows within the run) */
 } run_outcome;
 
 /* Runs a scenario; *out is always filled (clear it with run_outcome_clear). */
