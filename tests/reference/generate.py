@@ -105,10 +105,6 @@ def gen_traj(only):
               flush=True)
     if not only:
         with open(os.path.join(OUT, "cases.txt"), "w") as fh:
-            fh.write("# <case> <scenario relative to the repository root> [--set PATH=VALUE ...]\n")
-            fh.write("# reference: tests/reference/ref.py, Radau rtol=%g atol=%g; the CSV keeps\n"
-                     "# every K-th output row of time.step (K per case in generate.py) and the last\n"
-                     % (RTOL, ATOL))
             fh.write("\n".join(manifest) + "\n")
 
 
