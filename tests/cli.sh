@@ -117,6 +117,14 @@ for f in "$src"/scenarios/*.yaml "$src"/tests/data/*.yaml; do
 done
 ok
 
+# A warning caused by an override points at the override: an observer made
+# unstable by --set (one item of its Gamma), c made non-Hurwitz by --set.
+expect 0 "a warning from --set" "$cfii" check "$src/scenarios/example1.yaml" \
+    --set 'controller.subsystems.0.channels.1.disturbance.Gamma.0=-2' --set 'controller.defaults.c=[1, -1, 1]'
+grep -q -- "^cfii: --set controller.subsystems.0.channels.1.disturbance.Gamma.0=-2: warning: .*W - Gamma C is not Hurwitz" "$dir/err" &&
+    grep -q -- "^cfii: --set controller.defaults.c=\[1, -1, 1\]: warning: subsystem 's1': the polynomial s^3 + 1 s^2 - 1 s + 1" "$dir/err" &&
+    ! grep -q "example1.yaml:[0-9]*:[0-9]*: warning" "$dir/err" && ok || bad "warnings from --set: $(cat "$dir/err")"
+
 # --set with an empty value is a lost value, not the default: refused, at
 # the --set argument.
 expect 3 "--set with an empty value" "$cfii" check "$src/scenarios/example1.yaml" --set controller.defaults.k=
