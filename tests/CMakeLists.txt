@@ -60,7 +60,7 @@ add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJ
 # The quick subset (ctest -L quick): the unit and simulation suites and the
 # command line, no valgrind, SLURM, plots or large runs; what CI runs as an
 # ordinary user.
-set_tests_properties(expr numfmt controller scenario closedloop example1 paper sweep cli bounds
+set_tests_properties(expr numfmt controller scenario closedloop example1 paper sweep reference cli bounds
                      sweep_cli install PROPERTIES LABELS quick)
 # No time limit on any test (ctest's default is 1500 s).
 get_property(all DIRECTORY PROPERTY TESTS)
