@@ -302,6 +302,7 @@ include(GNUInstallDirs)
 install(TARGETS cfii RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES docs/cfii.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES scenarios/example1.yaml scenarios/example1_nussbaum.yaml scenarios/example2_usv.yaml
+              scenarios/chain3.yaml scenarios/tutorial_pendulums.yaml
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scenarios)
 install(PROGRAMS scripts/plot.py scripts/plot-sweep.py scripts/check_bounds.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)

@@ -29,6 +29,7 @@ keeps only the runs with PATH=VALUE.
 """
 import argparse
 import csv
+import glob
 import math
 import os
 import sys
@@ -48,6 +49,11 @@ class Sweep:
     def __init__(self, where):
         if os.path.isdir(where):
             self.dir, self.path = where, os.path.join(where, "summary.csv")
+            shards = sorted(glob.glob(os.path.join(where, "summary-shard-*.csv")))
+            if not os.path.exists(self.path) and shards:
+                fail(f"{where} holds shards ({', '.join(os.path.basename(p) for p in shards)}) "
+                     f"but no summary.csv: join them with `cfii merge {where}` (and the other "
+                     f"shards' folders), or give one shard's file")
         else:
             self.dir, self.path = os.path.dirname(where) or ".", where
         try:

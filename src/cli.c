@@ -171,9 +171,10 @@ static int cmd_check(const opts *o)
     if (rc)
         fprintf(stderr, "cfii: %s\n", msg.text);
     else if (!o->quiet)
-        printf("cfii: %s is valid: %zu plant states, %zu subsystems, %zu closed-loop states, %zu "
-               "CSV columns\n",
-               s->path, s->nstate, s->nsub, cl_size(m), cl_ncolumns(m));
+        printf("cfii: %s is valid: %zu plant state%s, %zu subsystem%s, %zu closed-loop states, "
+               "%zu CSV columns\n",
+               s->path, s->nstate, s->nstate == 1 ? "" : "s", s->nsub, s->nsub == 1 ? "" : "s",
+               cl_size(m), cl_ncolumns(m));
     free(idx);
     cl_free(m);
     scn_free(s);

@@ -1243,8 +1243,14 @@ static cfii_status check_order(cl_model *m)
             else if (i + 1 == b->ctl.n)
                 want = s->inputs[sc->input].name;
             if (!want || uses(m->rate[k], want)) continue;
+            /* At the --set that named a channel's state, if one did. */
+            scn_loc at = sc->ch[i].loc;
+            if (sc->ch[i].state.loc.set)
+                at = sc->ch[i].state.loc;
+            else if (i + 1 < b->ctl.n && sc->ch[i + 1].state.loc.set)
+                at = sc->ch[i + 1].state.loc;
             char where[1200];
-            scn_where(s, sc->ch[i].loc, where, sizeof where);
+            scn_where(s, at, where, sizeof where);
             cfii_status rc = cfii_warn(
                 &m->warnings,
                 "%s: warning: subsystem '%s', channel %d: the rate of %s does not use %s, %s: the "

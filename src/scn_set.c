@@ -243,8 +243,9 @@ cfii_status scn_apply_set(rd *r, int which, const char *arg)
             long idx = strtol(parts[i], &end, 10);
             size_t len = scn_seq_len(n);
             if (*end || end == parts[i] || idx < 0 || (size_t)idx >= len) {
-                cfii_msgf(r->msg, "--set %s: '%s' is not an index of a list of %zu items", arg,
-                          parts[i], len);
+                cfii_msgf(r->msg,
+                          "--set %s: '%s' is not an index of %s, a list of %zu items (from 0)", arg,
+                          parts[i], i ? parts[i - 1] : "the scenario", len);
                 goto out;
             }
             slot = &n->data.sequence.items.start[idx];

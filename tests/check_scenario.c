@@ -159,7 +159,7 @@ START_TEST(set_errors_point_at_the_override)
     } cases[] = {
         {"controller.tau=abc", "--set controller.tau=abc: controller.tau must be a number"},
         {"controller.taux=1", "--set controller.taux=1: unknown key 'taux' in controller"},
-        {"controller.subsystems.3.eps=2", "'3' is not an index of a list of 1 items"},
+        {"controller.subsystems.3.eps=2", "'3' is not an index of subsystems, a list of 1 items (from 0)"},
         {"controller.subsystems=2", "--set controller.subsystems=2: controller.subsystems must be a list"},
         {"controller.tau.x=1", "'tau' is a scalar, it has no member 'x'"},
         {"controller.tau=-1", "--set controller.tau=-1: controller.tau must be positive"},

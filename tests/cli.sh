@@ -110,7 +110,7 @@ grep -q '"max_abs_e_after_settle": null' "$dir/st.json" && ok || bad "metric aft
 # are accepted with a warning at the channel; the shipped scenarios give none.
 expect 0 "channels out of order" "$cfii" check "$src/scenarios/example1.yaml" \
     --set controller.subsystems.0.channels.0.state=x12 --set controller.subsystems.0.channels.1.state=x11
-grep -q "example1.yaml:46:11: warning: subsystem 's1', channel 1: the rate of x12 does not use x11, the state of the next channel" "$dir/err" &&
+grep -q -- "--set controller.subsystems.0.channels.0.state=x12: warning: subsystem 's1', channel 1: the rate of x12 does not use x11, the state of the next channel" "$dir/err" &&
     grep -q "channel 2: the rate of x11 does not use u1, the subsystem's input" "$dir/err" && ok || bad "order warning: $(cat "$dir/err")"
 for f in "$src"/scenarios/*.yaml "$src"/tests/data/*.yaml; do
     "$cfii" check "$f" 2>&1 | grep -q "strict-feedback order" && bad "an order warning for $(basename "$f")"
