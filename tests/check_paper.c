@@ -38,12 +38,12 @@ START_TEST(nussbaum_example1)
     ck_assert_double_le(run_max_abs(&r, "s2.u", 0, 20), 170);
     double e1 = run_max_abs(&r, "s1.e", 10, 20), e2 = run_max_abs(&r, "s2.e", 10, 20);
     printf("nussbaum: max|e| on [10, 20]: s1 %.4g, s2 %.4g\n", e1, e2);
-    /* The measurement: the bound 0.02 of the bounding law does not hold with
-     * the Nussbaum law; the residual is about 0.13 and 0.09. */
+    /* The paper's claim (Fig. 4): the Nussbaum law does worse than the
+     * bounding law's 0.02. How far it is (0.128 and 0.087) is not asserted
+     * here from cfii's own runs: the whole run is compared with the
+     * independent reference in check_reference (example1_nussbaum). */
     ck_assert_double_gt(e1, 0.02);
     ck_assert_double_gt(e2, 0.02);
-    ck_assert_double_lt(e1, 0.15);
-    ck_assert_double_lt(e2, 0.1);
     run_result_free(&r);
 }
 END_TEST
@@ -160,6 +160,11 @@ static void usv(const char *adaptation)
     double ep = run_max_abs(&r, "epsi", 20, 30);
     printf("usv, %s: max|ex|, |ey|, |epsi| on [20, 30]: %.4g %.4g %.4g (%ld steps)\n", adaptation,
            ex, ey, ep, r.stats.steps);
+    /* A sanity check that the ship follows the path, with margins (the x
+     * error stays near 0.23 m as the paper's tiny psi_1 freezes the surge
+     * bound; docs/results.md): the trajectories themselves are compared
+     * with the independent reference in check_reference (usv_ii,
+     * usv_lyapunov), to 1e-8 at rtol 1e-10. */
     ck_assert_double_lt(ex, 0.5);
     ck_assert_double_lt(ey, 0.2);
     ck_assert_double_lt(ep, 0.02);
