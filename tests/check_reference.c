@@ -278,11 +278,17 @@ static void compare_run(const char *cname, const scn_scenario *s, const table *r
  * last step), the controller's signals to 6e-6, w to 9e-5; at the
  * defaults, e and y to 6e-5, the plant to 1.4e-4 (the USV's sway velocity
  * as its input leaves saturation), the controller's signals to 3e-2 and w
- * to 5e-2. The Nussbaum gain X^2 cos X multiplies the local errors of a
+ * to 5e-2. Against Debian's own SUNDIALS (scripts/test.sh's build-system)
+ * the USV's sway at the defaults differs by up to 1.4e-4 in y and 3.4e-4 in
+ * v, and its tight w by 3e-4: the time at which the sway input leaves
+ * saturation, found to the tolerance, moves with the library's build, and
+ * with it the signals right after; the bounds leave room for that (the
+ * tight comparison, which catches every equation mutation, does not need
+ * it). The Nussbaum gain X^2 cos X multiplies the local errors of a
  * loose tolerance (a sign change of cos X switches the control's
  * direction): at the defaults its e is 1.7e-3 of its range, at rtol 1e-10
  * 4e-7, so that case has a bound of its own at the defaults. */
-static const double tol[2][NCLASS] = {{1e-4, 3e-4, 5e-2, 0.1}, {1e-6, 1e-6, 1e-5, 2e-4}};
+static const double tol[2][NCLASS] = {{5e-4, 1e-3, 5e-2, 0.1}, {1e-6, 1e-6, 1e-5, 1e-3}};
 #define NUSSBAUM_DEFAULT_TRACK 5e-3
 
 START_TEST(trajectories)
