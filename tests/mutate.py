@@ -10,7 +10,7 @@ fails: the mutation is "killed" by that test, or it "survived" every test.
 The kill rate and the survivors go into docs/testing.md, between the
 markers of its section "Mutation testing".
 
-Not run by CI (about half an hour on two cores): run it before resolving
+Not run by CI (about ten minutes on two cores): run it before resolving
 a change to the model or the integrator.
 
     tests/mutate.py [--only ID,ID...] [--list] [--workdir DIR] [--no-write]
