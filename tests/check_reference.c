@@ -13,7 +13,9 @@
  * - trajectories: whole runs (Example 1 with both last steps, the USV with
  *   both adaptation laws, a third-order plant with three inputs, an
  *   inertia-coupled plant), at tight tolerances and at the defaults, every
- *   signal of the reference against cfii's at the reference's times.
+ *   signal of the reference against cfii's at the reference's times, and
+ *   the number of saturation switches (cfii's restarts) against the
+ *   reference's.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <check.h>
@@ -291,6 +293,20 @@ static void compare_run(const char *cname, const scn_scenario *s, const table *r
 static const double tol[2][NCLASS] = {{5e-4, 1e-3, 5e-2, 0.1}, {1e-6, 1e-6, 1e-5, 1e-3}};
 #define NUSSBAUM_DEFAULT_TRACK 5e-3
 
+/* How many times the reference's inputs enter or leave saturation in case
+ * name (tests/data/ref/switches.txt), or -1. */
+static long switches_of(const char *name)
+{
+    FILE *f = fopen(src_path("tests/data/ref/switches.txt"), "r");
+    ck_assert_msg(f != NULL, "tests/data/ref/switches.txt is missing");
+    char line[512], k[256];
+    long n = -1, v;
+    while (fgets(line, sizeof line, f))
+        if (line[0] != '#' && sscanf(line, "%255s %ld", k, &v) == 2 && !strcmp(k, name)) n = v;
+    fclose(f);
+    return n;
+}
+
 START_TEST(trajectories)
 {
     FILE *f = fopen(src_path("tests/data/ref/cases.txt"), "r");
@@ -339,7 +355,15 @@ START_TEST(trajectories)
                 printf(" %s %.2g (%s)%s;", class_name[k], d[k], worst[k], d[k] > t ? " FAILS" : "");
                 failures += d[k] > t;
             }
-            printf("\n");
+            /* cfii restarts at each saturation switch (the root finding of
+             * the integrator): as many as the reference finds, at rtol 1e-10. */
+            const long sw = switches_of(w[0]);
+            printf(" saturation switches %ld (reference %ld)\n", r.stats.restarts, sw);
+            if (tight && r.stats.restarts != sw) {
+                printf("  FAILS: %s switches %ld times, the reference %ld\n", w[0],
+                       r.stats.restarts, sw);
+                failures++;
+            }
             run_result_free(&r);
         }
         table_free(&ref);

@@ -90,6 +90,15 @@ def gen_rhs():
 
 def gen_traj(only):
     manifest = []
+    # How many times an input enters or leaves saturation in each run: cfii
+    # restarts its integration at each (its summary's solver.restarts).
+    spath = os.path.join(OUT, "switches.txt")
+    switches = {}
+    if os.path.exists(spath):
+        for line in open(spath):
+            if line.strip() and not line.startswith("#"):
+                k, v = line.split()
+                switches[k] = int(v)
     for name, scen, sets, every in TRAJECTORIES:
         manifest.append(" ".join([name, scen] + ["--set " + s for s in sets]))
         if only and name not in only:
@@ -99,10 +108,16 @@ def gen_traj(only):
         cols, rows, it = ref.simulate(model, RTOL, ATOL, every)
         path = os.path.join(OUT, name + ".csv.gz")
         ref.write_csv(path, cols, rows, 12)
+        switches[name] = it.nevents
         print("%s: t in [%g, %g], %d rows (every %d), %d steps, %d rhs, %d switchings, "
               "%.1f s, %d bytes" % (name, model.t0, model.t_end, len(rows), every, it.nsteps,
                                     it.nfev, it.nevents, time.time() - t0, os.path.getsize(path)),
               flush=True)
+    with open(spath, "w") as fh:
+        fh.write("# <case> <times an input enters or leaves saturation>\n")
+        for name, _, _, _ in TRAJECTORIES:
+            if name in switches:
+                fh.write("%s %d\n" % (name, switches[name]))
     if not only:
         with open(os.path.join(OUT, "cases.txt"), "w") as fh:
             fh.write("\n".join(manifest) + "\n")
