@@ -159,8 +159,10 @@ START_TEST(set_errors_point_at_the_override)
     } cases[] = {
         {"controller.tau=abc", "--set controller.tau=abc: controller.tau must be a number"},
         {"controller.taux=1", "--set controller.taux=1: unknown key 'taux' in controller"},
-        {"controller.subsystems.3.eps=2", "'3' is not an index of subsystems, a list of 1 items (from 0)"},
-        {"controller.subsystems=2", "--set controller.subsystems=2: controller.subsystems must be a list"},
+        {"controller.subsystems.3.eps=2",
+         "'3' is not an index of subsystems, a list of 1 items (from 0)"},
+        {"controller.subsystems=2",
+         "--set controller.subsystems=2: controller.subsystems must be a list"},
         {"controller.tau.x=1", "'tau' is a scalar, it has no member 'x'"},
         {"controller.tau=-1", "--set controller.tau=-1: controller.tau must be positive"},
     };
@@ -183,7 +185,8 @@ START_TEST(hurwitz_warnings)
     ck_assert_int_eq(scn_load(src_path("tests/data/minimal.yaml"), sets, 2, &s, &m), CFII_OK);
     int aux = 0, obs = 0;
     for (size_t i = 0; i < s->warnings.n; i++) {
-        aux |= strstr(s->warnings.items[i], "(the matrix A of the paper's (48)) is not Hurwitz") != NULL;
+        aux |= strstr(s->warnings.items[i], "(the matrix A of the paper's (48)) is not Hurwitz") !=
+               NULL;
         obs |= strstr(s->warnings.items[i], "W - Gamma C is not Hurwitz") != NULL;
     }
     ck_assert_msg(aux && obs, "warnings: %zu", s->warnings.n);
