@@ -31,6 +31,9 @@ void sp_ungroup(sp_pattern *p)
         p->gcols[k] = k;
 }
 
+/* The most entries the greedy colouring may visit (about a second). */
+#define SP_COLOUR_BUDGET 2e8
+
 /* Greedy colouring; rows in compressed-row form with the diagonal. */
 static cfii_status colour(sp_pattern *p, const size_t *rowptr, const size_t *colind)
 {
@@ -115,7 +118,20 @@ cfii_status sp_from_rows(size_t n, const size_t *rowptr, const size_t *colind, s
     for (size_t i = 0; i < n; i++)
         for (size_t b = rp[i]; b < rp[i + 1]; b++)
             p->rowind[next[ci[b]]++] = i;
-    if ((rc = colour(p, rp, ci))) goto out;
+    /* The colouring visits, for every column, every row it has, and every
+     * entry of those rows: cubic in n for a dense pattern (one subsystem of
+     * hundreds of channels, whose every virtual control depends on all the
+     * earlier ones), where it would find about n groups anyway. Past a
+     * budget, each column is a group of its own. */
+    double work = 0;
+    for (size_t k = 0; k < n; k++)
+        for (size_t a = p->colptr[k]; a < p->colptr[k + 1]; a++)
+            work += (double)(rp[p->rowind[a] + 1] - rp[p->rowind[a]]);
+    if (work > SP_COLOUR_BUDGET)
+        sp_ungroup(p);
+    else if ((rc = colour(p, rp, ci)))
+        goto out;
+    rc = CFII_OK;
     *out = p;
     p = NULL;
 out:
