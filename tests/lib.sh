@@ -37,12 +37,22 @@ rows = list(csv.reader(open(sys.argv[1])))
 i = rows[0].index("wall_time_s")
 for r in rows: print(",".join(r[:i] + r[i + 1:]))' "$1"
 }
-# wait_asleep PID: until the process is blocked in the kernel (its state in
-# /proc is S: an open of a FIFO without a partner, a read from one without
-# data), or has ended. Nothing else makes cfii sleep before its first output.
+# wait_asleep PID: until the process, cfii itself (not the shell that is
+# about to exec it), waits on a FIFO: opening one without a partner
+# (wait_for_partner) or reading one without data (pipe_read,
+# anon_pipe_read: the kernel's wait channel), or has ended. Where the kernel
+# shows no wait channel, its sleeping state has to do.
 wait_asleep() {
+    local exe wchan
     while kill -0 "$1" 2>/dev/null; do
-        [ "$(sed 's/^.*) \(.\).*/\1/' "/proc/$1/stat" 2>/dev/null)" = S ] && return 0
+        exe=$(readlink "/proc/$1/exe" 2>/dev/null)
+        wchan=$(cat "/proc/$1/wchan" 2>/dev/null)
+        if [ "${exe##*/}" = "$(basename "$cfii")" ]; then
+            case "$wchan" in
+            *pipe* | *fifo* | wait_for_partner) return 0 ;;
+            "" | 0) [ "$(sed 's/^.*) \(.\).*/\1/' "/proc/$1/stat" 2>/dev/null)" = S ] && return 0 ;;
+            esac
+        fi
         sleep 0.01
     done
 }
