@@ -37,17 +37,20 @@ rows = list(csv.reader(open(sys.argv[1])))
 i = rows[0].index("wall_time_s")
 for r in rows: print(",".join(r[:i] + r[i + 1:]))' "$1"
 }
-# wait_asleep PID: until the process, cfii itself (not the shell that is
-# about to exec it), waits on a FIFO: opening one without a partner
-# (wait_for_partner) or reading one without data (pipe_read,
-# anon_pipe_read: the kernel's wait channel), or has ended. Where the kernel
-# shows no wait channel, its sleeping state has to do.
+# wait_asleep PID: until the process, cfii itself, has its SIGTERM handler
+# in place (SigCgt in /proc/PID/status: before that a signal would end it
+# at once, not as cfii ends on one) and waits on a FIFO: opening one
+# without a partner (wait_for_partner) or reading one without data
+# (pipe_read, anon_pipe_read: the kernel's wait channel); or until it has
+# ended. Where the kernel shows no wait channel, its sleeping state has to
+# do. (A library's constructor may wait on a pipe of its own before main:
+# Debian 13's OpenMPI, which its libsundials links, does.)
 wait_asleep() {
-    local exe wchan
+    local caught wchan
     while kill -0 "$1" 2>/dev/null; do
-        exe=$(readlink "/proc/$1/exe" 2>/dev/null)
+        caught=$(sed -n 's/^SigCgt:[[:space:]]*//p' "/proc/$1/status" 2>/dev/null)
         wchan=$(cat "/proc/$1/wchan" 2>/dev/null)
-        if [ "${exe##*/}" = "$(basename "$cfii")" ]; then
+        if [ -n "$caught" ] && (((0x$caught >> 14) & 1)); then
             case "$wchan" in
             *pipe* | *fifo* | wait_for_partner) return 0 ;;
             "" | 0) [ "$(sed 's/^.*) \(.\).*/\1/' "/proc/$1/stat" 2>/dev/null)" = S ] && return 0 ;;
