@@ -19,6 +19,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "cfii/ofile.h"
 #include "cfii/run.h"
 
 #define DEF_MAGIC "cfii-sweep 1"
@@ -193,22 +194,6 @@ static void row_path(const char *outdir, const sw_def *d, size_t k, const char *
     snprintf(buf, size, "%s/runs/%s%s", outdir, id, ext);
 }
 
-/* Writes text (plus a newline) to path through a temporary name and rename. */
-static int write_atomic(const char *path, const char *text)
-{
-    char tmp[4200];
-    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
-    FILE *f = fopen(tmp, "w");
-    if (!f) return -1;
-    int bad = fputs(text, f) < 0 || fputc('\n', f) == EOF;
-    bad |= fclose(f) != 0;
-    if (bad || rename(tmp, path)) {
-        remove(tmp);
-        return -1;
-    }
-    return 0;
-}
-
 static char *read_line(const char *path)
 {
     FILE *f = fopen(path, "r");
@@ -293,7 +278,8 @@ static int child_run(const sw_def *d, size_t k, const char *outdir, char *const 
     run_outcome_clear(&r);
     if (!row) return CFII_ENOMEM;
     row_path(outdir, d, k, ".row", rowp, sizeof rowp);
-    int rc = write_atomic(rowp, row) ? CFII_EIO : CFII_OK;
+    cfii_msg m;
+    int rc = of_write_text(rowp, row, &m);
     free(row);
     return rc;
 }
@@ -359,13 +345,10 @@ static cfii_status write_summary(const sw_def *d, const char *outdir, const char
     else
         snprintf(name, sizeof name, "summary.csv");
     snprintf(res->summary, sizeof res->summary, "%s/%s", outdir, name);
-    char tmp[4200];
-    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", res->summary, (long)getpid());
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        cfii_msgf(msg, "cannot write %s: %s", tmp, strerror(errno));
-        return CFII_EIO;
-    }
+    of_file *of = NULL;
+    cfii_status rc = of_open(res->summary, &of, msg);
+    if (rc) return rc;
+    FILE *f = of_stream(of);
     fprintf(f, "%s\n", hdr);
     size_t status_field = 1 + sw_ncolumns(d);
     res->failed = 0;
@@ -379,14 +362,14 @@ static cfii_status write_summary(const sw_def *d, const char *outdir, const char
         fprintf(f, "%s\n", row);
         free(row);
     }
-    int bad = ferror(f);
-    bad |= fclose(f) != 0;
-    if (bad || rename(tmp, res->summary)) {
-        cfii_msgf(msg, "cannot write %s: %s", res->summary, strerror(errno));
-        remove(tmp);
-        return CFII_EIO;
+    if (ferror(f)) {
+        cfii_msgf(msg, "cannot write %s: %s", of_name(of), strerror(errno));
+        rc = CFII_EIO;
+    } else {
+        rc = of_commit(of, msg);
     }
-    return CFII_OK;
+    of_free(of);
+    return rc;
 }
 
 /* ------------------------------------------------------------ locks
@@ -464,7 +447,7 @@ static void remove_run_file(const char *outdir, const sw_def *d, size_t k, const
     remove(p);
 }
 
-/* Removes the temporary files (ID.row.tmp.PID, ID.csv.partial.PID) left in
+/* Removes the temporary files (ID.row.partial.PID, ID.csv.partial.PID) left in
  * runs by processes that died (SIGKILL, a node lost): those of runs no
  * live process holds. Without locks, only those whose PID is not alive on
  * this machine. */
@@ -546,10 +529,11 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
                   sb_add(&b, "\n", 1) || sb_add(&b, d->canonical, strlen(d->canonical));
         if (b.len && b.s[b.len - 1] == '\n') b.s[--b.len] = 0;
         deftext = b.s;
-        if (bad || write_atomic(defp, deftext)) {
-            cfii_msgf(msg, "cannot write %s: %s", defp, strerror(errno));
+        if (bad) {
+            rc = CFII_ENOMEM;
             goto out;
         }
+        if ((rc = of_write_text(defp, deftext, msg))) goto out;
     }
     unlock_byte(&lk, 0);
     clean_stale(runs, d, &lk);
@@ -657,7 +641,7 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
         done++;
         res->ran++;
         /* What a killed run leaves behind is removed while k is still ours. */
-        remove_run_file(outdir, d, k, ".row.tmp", (long)pid);
+        remove_run_file(outdir, d, k, ".row.partial", (long)pid);
         remove_run_file(outdir, d, k, ".csv.partial", (long)pid);
         char rp[4096];
         row_path(outdir, d, k, ".row", rp, sizeof rp);
@@ -679,7 +663,8 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
                 snprintf(why, sizeof why, "the run's process exited with status %d and no result",
                          WEXITSTATUS(st));
             row = result_row(d, k, NULL, nsub, "crashed", why);
-            if (row) write_atomic(rp, row);
+            cfii_msg m;
+            if (row) of_write_text(rp, row, &m);
         }
         unlock_byte(&lk, (off_t)k + 1);
         if (row && row_failed(row, 1 + sw_ncolumns(d))) res->failed++;
@@ -854,13 +839,13 @@ cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *n
     int bad = sb_add(&text, hdr, strlen(hdr));
     for (size_t k = 0; k < n && !bad; k++)
         bad = sb_add(&text, "\n", 1) || sb_add(&text, rows[k], strlen(rows[k]));
-    rc = CFII_EIO;
-    if (bad || write_atomic(outp, text.s)) {
-        cfii_msgf(msg, "cannot write %s: %s", outp, strerror(errno));
+    if (bad) {
         free(text.s);
         goto out;
     }
+    rc = of_write_text(outp, text.s, msg);
     free(text.s);
+    if (rc) goto out;
     cfii_msgf(msg, "%s", outp);
     *nruns = n;
     rc = CFII_OK;

@@ -16,6 +16,7 @@
 #include "cfii/batch.h"
 #include "cfii/closedloop.h"
 #include "cfii/integrator.h"
+#include "cfii/ofile.h"
 #include "cfii/output.h"
 #include "cfii/run.h"
 #include "cfii/scenario.h"
@@ -26,7 +27,7 @@
 
 static const char usage_text[] =
     "usage: cfii run SCENARIO [-o OUT.csv] [--summary OUT.json] [--set PATH=VALUE]... [--quiet]\n"
-    "       cfii check SCENARIO [--set PATH=VALUE]...\n"
+    "       cfii check SCENARIO [--json FILE] [--set PATH=VALUE]...\n"
     "       cfii sweep SCENARIO -d OUTDIR [--grid PATH=V1,V2,...]... [--random "
     "PATH=LO:HI[:log]]...\n"
     "                  [--samples N] [--seed S] [--list FILE] [--jobs N] [--shard I/N]\n"
@@ -41,6 +42,8 @@ static const char usage_text[] =
     "                      scenario's base name with .csv, in the current directory; - for\n"
     "                      standard output)\n"
     "  check               load and validate the scenario and compile its expressions\n"
+    "  --json FILE         (check) write what it resolved to as JSON: time grid, columns,\n"
+    "                      input limits, expect bounds (- for standard output)\n"
     "  -o, --output FILE   the CSV to write\n"
     "  -s, --summary FILE  also write a JSON summary (metrics, bounds, solver statistics)\n"
     "  -S, --set PATH=VAL  override a scalar of the scenario by its dotted path, e.g.\n"
@@ -90,7 +93,7 @@ static int option_error(int c, char **av)
 }
 
 typedef struct opts {
-    const char *cmd, *scenario, *output, *summary;
+    const char *cmd, *scenario, *output, *summary, *json;
     char **sets;
     size_t nsets;
     int quiet;
@@ -168,9 +171,10 @@ static int cmd_check(const opts *o)
     }
     if (!rc) rc = cl_initial(m, y0, &msg);
     free(y0);
+    if (!rc && o->json) rc = out_resolved(m, s, o->json, CFII_VERSION, &msg);
     if (rc)
         fprintf(stderr, "cfii: %s\n", msg.text);
-    else if (!o->quiet)
+    else if (!o->quiet && !(o->json && !strcmp(o->json, "-")))
         printf("cfii: %s is valid: %zu plant state%s, %zu subsystem%s, %zu closed-loop states, "
                "%zu CSV columns\n",
                s->path, s->nstate, s->nstate == 1 ? "" : "s", s->nsub, s->nsub == 1 ? "" : "s",
@@ -191,7 +195,7 @@ static int cmd_run(const opts *o)
     /* Nothing the user gave is overwritten: not the scenario by an output,
      * nor one output by the other. */
     cfii_msg clash = {{0}};
-    if (strcmp(csv, "-") && cfii_same_file(csv, o->scenario))
+    if (strcmp(csv, "-") && of_same_file(csv, o->scenario))
         cfii_msgf(&clash,
                   o->output ? "-o %s is the scenario itself, which the CSV would replace"
                             : "the CSV's default name, %s, is the scenario itself, which the "
@@ -199,10 +203,10 @@ static int cmd_run(const opts *o)
                   csv);
     else if (o->summary && !strcmp(o->summary, "-") && !strcmp(csv, "-"))
         cfii_msgf(&clash, "%s", "the CSV and the summary cannot both go to standard output (-)");
-    else if (o->summary && cfii_same_file(o->summary, o->scenario))
+    else if (o->summary && of_same_file(o->summary, o->scenario))
         cfii_msgf(&clash, "--summary %s is the scenario itself, which the summary would replace",
                   o->summary);
-    else if (o->summary && strcmp(csv, "-") && cfii_same_file(o->summary, csv))
+    else if (o->summary && strcmp(csv, "-") && of_same_file(o->summary, csv))
         cfii_msgf(&clash, "--summary %s and the CSV %s are the same file", o->summary, csv);
     if (clash.text[0]) {
         free(csv);
@@ -533,6 +537,7 @@ int cli_main(int argc, char **argv)
                                              {"summary", required_argument, NULL, 's'},
                                              {"set", required_argument, NULL, 'S'},
                                              {"quiet", no_argument, NULL, 'q'},
+                                             {"json", required_argument, NULL, 'J'},
                                              {"help", no_argument, NULL, 'h'},
                                              {"version", no_argument, NULL, 'V'},
                                              {NULL, 0, NULL, 0}};
@@ -595,6 +600,12 @@ int cli_main(int argc, char **argv)
         case 'q':
             o.quiet = 1;
             break;
+        case 'J':
+            o.json = optarg;
+            if (!*optarg)
+                rc = usage_error(
+                    "%s", "--json needs a file name (or - for standard output), and it is empty");
+            break;
         case 'h':
             fputs(usage_text, stdout);
             rc = 0;
@@ -613,7 +624,12 @@ int cli_main(int argc, char **argv)
             rc = usage_error("%s", ac - optind < 1 ? "no scenario file given"
                                                    : "only one scenario file may be given");
         else if (!strcmp(o.cmd, "check") && (o.output || o.summary))
-            rc = usage_error("%s", "check takes no --output or --summary");
+            rc = usage_error("%s", "check takes no --output or --summary (--json FILE writes "
+                                   "what the scenario resolved to)");
+        else if (!strcmp(o.cmd, "run") && o.json)
+            rc = usage_error("%s", "run takes no --json (--summary FILE writes the run's JSON)");
+        else if (o.json && of_same_file(o.json, av[optind]))
+            rc = usage_error("--json %s is the scenario itself, which it would replace", o.json);
         else {
             o.scenario = av[optind];
             rc = !strcmp(o.cmd, "check") ? cmd_check(&o) : cmd_run(&o);

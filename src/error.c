@@ -1,9 +1,8 @@
 /*
- * error.c: status names, message formatting, the warning list, and where an
- * output file is written and given its final name (cfii_output_names,
- * cfii_output_commit).
+ * error.c: status names, message formatting, the warning list, and the
+ * string and clock helpers.
  */
-#define _XOPEN_SOURCE 700 /* realpath */
+#define _POSIX_C_SOURCE 200809L
 #include "cfii/error.h"
 
 #include <errno.h>
@@ -75,121 +74,6 @@ char *cfii_join(const char *a, const char *sep, const char *b)
     memcpy(r + la, sep, ls);
     memcpy(r + la + ls, b, lb + 1);
     return r;
-}
-
-/* The file an output named path goes to (cfii_output_names), or NULL. */
-static char *output_target(const char *path, int in_place)
-{
-    struct stat lst;
-    if (!in_place && lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode)) {
-        char *target = realpath(path, NULL), name[4096];
-        if (target) return target;
-        /* A link to a file yet to be written: the name it holds, from the
-         * link's folder when relative. */
-        ssize_t n = readlink(path, name, sizeof name - 1);
-        if (n > 0) {
-            name[n] = 0;
-            const char *slash = strrchr(path, '/');
-            if (name[0] == '/' || !slash) return cfii_strdup(name);
-            char *dir = cfii_strdup(path);
-            if (!dir) return NULL;
-            dir[slash - path] = 0;
-            target = cfii_join(dir, "/", name);
-            free(dir);
-            return target;
-        }
-    }
-    return cfii_strdup(path);
-}
-
-cfii_status cfii_output_names(const char *path, char **final, char **partial, int *in_place)
-{
-    struct stat st;
-    const int direct = stat(path, &st) == 0 && !S_ISREG(st.st_mode);
-    char *f = output_target(path, direct),
-         *p = f ? cfii_join(f, "", direct ? "" : ".partial") : NULL;
-    if (!p) {
-        free(f);
-        return CFII_ENOMEM;
-    }
-    *final = f;
-    *partial = p;
-    *in_place = direct;
-    return CFII_OK;
-}
-
-FILE *cfii_output_open(const char *partial, int in_place, char **tmp)
-{
-    if (in_place) {
-        *tmp = NULL;
-        return fopen(partial, "w");
-    }
-    char pid[32];
-    snprintf(pid, sizeof pid, ".%ld", (long)getpid());
-    char *name = cfii_join(partial, "", pid);
-    if (!name) {
-        errno = ENOMEM;
-        return NULL;
-    }
-    int fd = open(name, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno == EEXIST && !unlink(name))
-        fd = open(name, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
-    if (!f) {
-        const int e = errno;
-        if (fd >= 0) {
-            close(fd);
-            unlink(name);
-        }
-        free(name);
-        errno = e;
-        return NULL;
-    }
-    *tmp = name;
-    return f;
-}
-
-cfii_status cfii_open_failed(cfii_msg *msg, const char *name)
-{
-    if (errno == EINTR) {
-        cfii_msgf(msg, "interrupted while opening %s", name);
-        return CFII_EINTR;
-    }
-    cfii_msgf(msg, "cannot write %s: %s", name, strerror(errno));
-    return CFII_EIO;
-}
-
-int cfii_output_commit(const char *partial, const char *final)
-{
-    if (unlink(final) && errno != ENOENT) return -1;
-    return rename(partial, final);
-}
-
-/* path's canonical name when it does not exist: its folder's real path and
- * its base name; NULL when the folder does not exist either. */
-static char *canonical_name(const char *path)
-{
-    const char *slash = strrchr(path, '/');
-    char *dir =
-        slash ? strndup(path, slash == path ? 1 : (size_t)(slash - path)) : cfii_strdup(".");
-    char *real = dir ? realpath(dir, NULL) : NULL;
-    char *name = real ? cfii_join(real, "/", slash ? slash + 1 : path) : NULL;
-    free(real);
-    free(dir);
-    return name;
-}
-
-int cfii_same_file(const char *a, const char *b)
-{
-    struct stat sa, sb;
-    const int ea = stat(a, &sa) == 0, eb = stat(b, &sb) == 0;
-    if (ea && eb) return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino && !S_ISCHR(sa.st_mode);
-    if (ea || eb) return 0;
-    char *ca = canonical_name(a), *cb = canonical_name(b);
-    const int same = ca && cb && !strcmp(ca, cb);
-    free(ca);
-    free(cb);
-    return same;
 }
 
 double cfii_now(void)

@@ -24,6 +24,7 @@
 #include "cfii/output.h"
 
 #include "cfii/numfmt.h"
+#include "cfii/ofile.h"
 
 #include <errno.h>
 #include <fnmatch.h>
@@ -81,12 +82,8 @@ struct out_run {
     const scn_scenario *s;
     size_t *sel, nsel;
     double *row;
-    FILE *f;
-    int to_stdout;
-    int in_place; /* the CSV is a device or FIFO: no .partial, no rename */
-    char *final_name, *partial_name;
-    char *tmp_name; /* the file being written: partial_name + "." + pid (cfii_output_open) */
-    int committed;
+    of_file *of; /* the CSV (ofile.h), or NULL */
+    FILE *f;     /* its stream until out_close */
     metrics *met; /* per subsystem */
     cl_subinfo *info;
     bound *bounds; /* per expect */
@@ -104,7 +101,7 @@ struct out_run {
 /* The CSV's name in messages: the file it is being written to, or stdout. */
 static const char *csv_label(const out_run *r)
 {
-    return r->tmp_name ? r->tmp_name : r->partial_name ? r->partial_name : "stdout";
+    return r->of ? of_name(r->of) : "stdout";
 }
 
 static cfii_status take_row(struct out_run *r, cl_model *m, double *row, double t, const double *y,
@@ -341,17 +338,12 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
         r->expect_col[i] = cl_column_index(m, s->expects[i].signal);
     if ((rc = out_select(m, s, &r->sel, &r->nsel, msg))) goto out;
     rc = CFII_ENOMEM;
-    if (csv_path && !strcmp(csv_path, "-")) {
-        r->f = stdout;
-        r->to_stdout = 1;
-    } else if (csv_path) {
-        if ((rc = cfii_output_names(csv_path, &r->final_name, &r->partial_name, &r->in_place)))
-            goto out;
-        if (!(r->f = cfii_output_open(r->partial_name, r->in_place, &r->tmp_name))) {
-            rc = cfii_open_failed(msg, csv_label(r));
-            goto out;
-        }
-        if ((r->fbuf = malloc(1 << 16))) setvbuf(r->f, r->fbuf, _IOFBF, 1 << 16);
+    if (csv_path) {
+        if ((rc = of_open(csv_path, &r->of, msg))) goto out;
+        r->f = of_stream(r->of);
+        rc = CFII_ENOMEM;
+        if (!of_is_stdout(r->of) && (r->fbuf = malloc(1 << 16)))
+            setvbuf(r->f, r->fbuf, _IOFBF, 1 << 16);
     }
     if (r->f) {
         for (size_t k = 0; k < r->nsel; k++)
@@ -474,13 +466,13 @@ cfii_status out_check_expect(const out_run *r, FILE *err, cfii_msg *msg)
 
 int out_csv_complete(const out_run *r)
 {
-    return r && r->committed;
+    return r && r->of && !of_is_stdout(r->of) && of_complete(r->of);
 }
 
 const char *out_csv_name(const out_run *r)
 {
-    if (!r || r->to_stdout) return NULL;
-    return r->committed ? r->final_name : r->tmp_name ? r->tmp_name : r->partial_name;
+    if (!r || !r->of || of_is_stdout(r->of)) return NULL;
+    return of_name(r->of);
 }
 
 cfii_status out_close(out_run *r, out_end how, cfii_msg *msg)
@@ -499,39 +491,16 @@ cfii_status out_close(out_run *r, out_end how, cfii_msg *msg)
         how = OUT_DISCARD;
         rc = CFII_EIO;
     }
-    if (r->to_stdout) {
-        if (fflush(stdout)) {
-            cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(errno));
-            rc = CFII_EIO;
-        }
-        r->f = NULL;
-        return rc;
-    }
-    if (fclose(r->f) && how == OUT_COMMIT) {
-        cfii_msgf(msg, "cannot write %s: %s", csv_label(r), strerror(errno));
-        how = OUT_DISCARD;
-        rc = CFII_EIO;
-    }
     r->f = NULL;
-    if (r->in_place) {
-        r->committed = how == OUT_COMMIT;
-        return rc;
-    }
+    cfii_msg m;
     if (how == OUT_COMMIT) {
-        if (cfii_output_commit(r->tmp_name, r->final_name)) {
-            cfii_msgf(msg, "cannot rename %s to %s: %s", r->tmp_name, r->final_name,
-                      strerror(errno));
-            remove(r->tmp_name);
-            return CFII_EIO;
-        }
-        r->committed = 1;
-    } else if (how == OUT_DISCARD) {
-        remove(r->tmp_name);
-    } else if (!rename(r->tmp_name, r->partial_name)) {
-        /* The rows so far, under NAME.partial (a link there is replaced,
-         * not followed). */
-        free(r->tmp_name);
-        r->tmp_name = NULL;
+        if ((rc = of_commit(r->of, &m))) *msg = m;
+    } else if (how == OUT_KEEP_PARTIAL) {
+        /* The rows so far, under NAME.partial; its failure leaves the
+         * earlier status, which says why the run stopped. */
+        of_keep(r->of, &m);
+    } else {
+        of_discard(r->of);
     }
     return rc;
 }
@@ -597,17 +566,10 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
 {
     const scn_scenario *s = r->s;
     /* "-": standard output, as for the CSV. */
-    const int to_stdout = !strcmp(path, "-");
-    int in_place = 1;
-    char *final = NULL, *partial = NULL, *tmp = NULL;
-    if (!to_stdout && cfii_output_names(path, &final, &partial, &in_place)) return CFII_ENOMEM;
-    FILE *f = to_stdout ? stdout : cfii_output_open(partial, in_place, &tmp);
-    if (!f) {
-        cfii_status rc = cfii_open_failed(msg, partial);
-        free(partial);
-        free(final);
-        return rc;
-    }
+    of_file *o = NULL;
+    cfii_status rc = of_open(path, &o, msg);
+    if (rc) return rc;
+    FILE *f = of_stream(o);
     json_ks(f, "{\n  ", "cfii_version", meta->version);
     json_ks(f, ",\n  ", "sundials_version", integ_sundials_version());
     json_ks(f, ",\n  ", "scenario", s->path);
@@ -686,35 +648,93 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
         json_kv(f, ", ", "time_projection", st->time_projection);
     }
     fprintf(f, "}\n}\n");
-    int bad = ferror(f);
-    bad |= (to_stdout ? fflush(f) : fclose(f)) != 0;
-    if (bad || (!in_place && cfii_output_commit(tmp, final))) {
-        cfii_msgf(msg, "cannot write %s: %s", to_stdout ? "the summary to standard output" : path,
-                  strerror(errno));
-        if (!in_place) remove(tmp);
-        free(tmp);
-        free(partial);
-        free(final);
-        return CFII_EIO;
+    if (ferror(f)) {
+        cfii_msgf(msg, "cannot write %s: %s", of_name(o), strerror(errno));
+        rc = CFII_EIO;
+    } else {
+        rc = of_commit(o, msg);
     }
-    free(tmp);
-    free(partial);
-    free(final);
-    return CFII_OK;
+    of_free(o);
+    return rc;
+}
+
+cfii_status out_resolved(const cl_model *m, const scn_scenario *s, const char *path,
+                         const char *version, cfii_msg *msg)
+{
+    size_t *sel = NULL, nsel = 0;
+    of_file *o = NULL;
+    cfii_status rc = out_select(m, s, &sel, &nsel, msg);
+    if (rc || (rc = of_open(path, &o, msg))) goto out;
+    FILE *f = of_stream(o);
+    json_ks(f, "{\n  ", "cfii_version", version);
+    json_ks(f, ",\n  ", "sundials_version", integ_sundials_version());
+    json_ks(f, ",\n  ", "scenario", s->path);
+    fprintf(f, ",\n  \"scenario_sha256\": \"%s\",\n  \"overrides\": [", s->sha256);
+    for (size_t i = 0; i < s->nsets; i++) {
+        fputs(i ? ", " : "", f);
+        json_str(f, s->sets[i]);
+    }
+    fputc(']', f);
+    json_kv(f, ",\n  ", "t_start", s->t0);
+    json_kv(f, ",\n  ", "t_end", s->tend);
+    json_kv(f, ",\n  ", "step", s->dt);
+    json_kv(f, ",\n  ", "settle_time", s->settle);
+    fprintf(f, ",\n  \"precision\": %d,\n  \"columns\": [", s->precision);
+    for (size_t k = 0; k < nsel; k++) {
+        fputs(k ? ", " : "", f);
+        json_str(f, cl_column_name(m, sel[k]));
+    }
+    fprintf(f, "],\n  \"subsystems\": [");
+    for (size_t j = 0; j < s->nsub; j++) {
+        const scn_subsystem *b = &s->subs[j];
+        const scn_input *u = &s->inputs[b->input];
+        fprintf(f, "%s\n    {\"name\": ", j ? "," : "");
+        json_str(f, b->name);
+        json_ks(f, ", ", "input", u->name);
+        json_kv(f, ", ", "limit", u->limit);
+        fprintf(f, ", \"order\": %d}", b->n);
+    }
+    fprintf(f, "\n  ],\n  \"limits\": {");
+    for (size_t j = 0; j < s->nsub; j++) {
+        static const char *const cols[] = {"u", "v"};
+        for (int c = 0; c < 2; c++) {
+            char name[600];
+            snprintf(name, sizeof name, "%.500s.%s", s->subs[j].name, cols[c]);
+            fputs(j || c ? ", " : "", f);
+            json_str(f, name);
+            fputs(": ", f);
+            json_num(f, s->inputs[s->subs[j].input].limit);
+        }
+    }
+    fprintf(f, "},\n  \"expect\": [");
+    for (size_t i = 0; i < s->nexpect; i++) {
+        const scn_expect *x = &s->expects[i];
+        fprintf(f, "%s\n    {\"signal\": ", i ? "," : "");
+        json_str(f, x->signal);
+        json_kv(f, ", ", "after", x->after);
+        json_kv(f, ", ", "before", x->before);
+        json_kv(f, ", ", "max_abs", x->max_abs);
+        fprintf(f, ", \"checked\": %s}", x->skip ? "false" : "true");
+    }
+    fprintf(f, "%s]\n}\n", s->nexpect ? "\n  " : "");
+    if (ferror(f)) {
+        cfii_msgf(msg, "cannot write %s: %s", of_name(o), strerror(errno));
+        rc = CFII_EIO;
+    } else {
+        rc = of_commit(o, msg);
+    }
+out:
+    of_free(o);
+    free(sel);
+    return rc;
 }
 
 void out_free(out_run *r)
 {
     if (!r) return;
     writer_stop(r);
-    if (r->f && !r->to_stdout) {
-        fclose(r->f);
-        if (!r->in_place) remove(r->tmp_name);
-    }
+    of_free(r->of);
     free(r->fbuf);
-    free(r->final_name);
-    free(r->partial_name);
-    free(r->tmp_name);
     free(r->sel);
     free(r->row);
     free(r->met);

@@ -51,44 +51,6 @@ char *cfii_strdup(const char *s);
 /* a + sep + b as a new string, or NULL. */
 char *cfii_join(const char *a, const char *sep, const char *b);
 
-/* Where an output named path is written. *final: the path itself or, for a
- * symbolic link to a regular file, the file it names (the link stays).
- * *partial: final + ".partial", the name the rows so far are given when
- * the run stops short (it is written under cfii_output_open's name of its
- * own until then), or final itself, with *in_place 1, when final is not a
- * regular file (a device such as /dev/null or /dev/stdout, a FIFO): that is
- * written directly, never renamed over. Both are new strings. */
-cfii_status cfii_output_names(const char *path, char **final, char **partial, int *in_place);
-
-/* Opens the file an output is written to, as cfii_output_names said: with
- * in_place, partial itself (a device or FIFO, *tmp NULL); else a file of
- * this process's own, partial + "." + the process id, created exclusively
- * (a symbolic link or a file already there, left by a dead process of the
- * same id, is removed first, never followed), with the permissions of a new
- * file, its name in *tmp (a new string). Two runs given the same output each
- * write their own file; a symbolic link at partial is never followed.
- * NULL with errno set on failure. */
-FILE *cfii_output_open(const char *partial, int in_place, char **tmp);
-
-/* The status and message of an output that cfii_output_open could not open
- * (errno as it left it): CFII_EINTR when a signal interrupted the wait (a
- * FIFO nobody reads yet), else CFII_EIO. */
-cfii_status cfii_open_failed(cfii_msg *msg, const char *name);
-
-/* Gives the complete output partial its final name: removes final, then
- * renames partial to it. Renaming over an existing file would make ext4
- * (auto_da_alloc, its default) write the new file's data out before the
- * rename returns: 1 to 2.7 ms for Example 1's CSV on this project's machine,
- * a tenth of the run. A crash in between leaves the complete partial and no
- * final file. Returns 0, or -1 with errno set (final untouched on a failed
- * removal other than ENOENT). */
-int cfii_output_commit(const char *partial, const char *final);
-
-/* Whether the paths a and b name the same file: the same device and inode
- * when both exist (never for a character device such as /dev/null, which
- * takes any number of writers), else the same folder and name. */
-int cfii_same_file(const char *a, const char *b);
-
 /* Seconds of a monotonic clock. */
 double cfii_now(void);
 

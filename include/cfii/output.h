@@ -59,6 +59,13 @@ typedef struct out_meta {
 /* Writes the summary JSON (atomically: temporary name, then rename). */
 cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta, cfii_msg *msg);
 
+/* `cfii check --json`: what the scenario resolved to, as JSON (for the plot
+ * scripts, which read no scenario themselves): the time grid, the settle
+ * time, the CSV's columns, each subsystem's input and limit, the limits by
+ * column (S.u and S.v) and the expect bounds with their windows. */
+cfii_status out_resolved(const cl_model *m, const scn_scenario *s, const char *path,
+                         const char *version, cfii_msg *msg);
+
 /* The metrics of subsystem j so far (docs/model.md has none; these are the
  * runner's: max |e| overall and after the settle time, IAE, ISE, RMS of e
  * after the settle time, time with |v| >= uM, control energy). */
