@@ -3,7 +3,7 @@
  * `jobs` at once), each writing its summary row to its own file by rename;
  * resume by skipping the rows that exist; shard summaries and their merge.
  */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* F_OFD_SETLK, prctl */
 #include "cfii/batch.h"
 
 #include <dirent.h>
@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
@@ -215,40 +216,99 @@ static int mkdir_p(const char *dir)
     return mkdir(dir, 0777) && errno != EEXIST ? -1 : 0;
 }
 
-/* Reads sweep.def: the id, the run count and the header. */
-static int read_def(const char *dir, char *id, size_t *nruns, char **hdr)
+/* What sweep.def says. */
+typedef struct def_info {
+    char id[65];
+    size_t nruns;
+    char *hdr;       /* the summary's header */
+    char *cfii;      /* the cfii and SUNDIALS versions that defined it ("" when unknown) */
+    char *sundials;
+    char *lock;      /* "DEV:INO" of the sweep.lock it was defined with, or NULL */
+    char *canonical; /* the definition's canonical text (sw_def's) */
+} def_info;
+
+static void def_clear(def_info *di)
 {
+    free(di->hdr);
+    free(di->cfii);
+    free(di->sundials);
+    free(di->lock);
+    free(di->canonical);
+    memset(di, 0, sizeof *di);
+}
+
+/* The value of "key=" in a line (a new string), or NULL. */
+static char *take(const char *line, const char *key)
+{
+    size_t n = strlen(key);
+    return strncmp(line, key, n) ? NULL : cfii_strdup(line + n);
+}
+
+/* Reads sweep.def: the id, the run count, the header, the versions, the
+ * lock file and the canonical text (the lines after the header). */
+static int read_def(const char *dir, def_info *di)
+{
+    memset(di, 0, sizeof *di);
     char *p = path_join(dir, "sweep.def");
     FILE *f = p ? fopen(p, "r") : NULL;
     free(p);
     if (!f) return -1;
-    char *line = NULL;
+    char *line = NULL, *v;
     size_t cap = 0;
     int ok = 0;
-    *hdr = NULL;
+    sbuf canon = {0};
     if (getline(&line, &cap, f) > 0 && !strncmp(line, DEF_MAGIC, strlen(DEF_MAGIC))) {
         while (getline(&line, &cap, f) > 0) {
             line[strcspn(line, "\n")] = 0;
-            if (!strncmp(line, "id=", 3)) {
-                snprintf(id, 65, "%s", line + 3);
+            if (ok & 4) {
+                if (sb_add(&canon, line, strlen(line)) || sb_add(&canon, "\n", 1)) ok = -8;
+            } else if (!strncmp(line, "id=", 3)) {
+                snprintf(di->id, sizeof di->id, "%s", line + 3);
                 ok |= 1;
             } else if (!strncmp(line, "runs=", 5)) {
-                *nruns = (size_t)strtoull(line + 5, NULL, 10);
+                di->nruns = (size_t)strtoull(line + 5, NULL, 10);
                 ok |= 2;
-            } else if (!strncmp(line, "header=", 7) && !*hdr) {
-                *hdr = cfii_strdup(line + 7);
+            } else if ((v = take(line, "cfii="))) {
+                free(di->cfii);
+                di->cfii = v;
+            } else if ((v = take(line, "sundials="))) {
+                free(di->sundials);
+                di->sundials = v;
+            } else if ((v = take(line, "lock="))) {
+                free(di->lock);
+                di->lock = v;
+            } else if ((v = take(line, "header="))) {
+                di->hdr = v;
                 ok |= 4;
             }
         }
     }
     free(line);
     fclose(f);
-    if (ok != 7) {
-        free(*hdr);
-        *hdr = NULL;
+    di->canonical = canon.s;
+    if (!di->cfii) di->cfii = cfii_strdup("");
+    if (!di->sundials) di->sundials = cfii_strdup("");
+    if (ok != 7 || !di->hdr || !di->cfii || !di->sundials) {
+        def_clear(di);
         return -1;
     }
     return 0;
+}
+
+/* The definition's canonical text without its scenario_sha256 line: the
+ * same for two definitions that differ only in the scenario file's bytes. */
+static char *without_sha(const char *canon)
+{
+    sbuf b = {0};
+    for (const char *p = canon ? canon : ""; *p;) {
+        size_t n = strcspn(p, "\n");
+        if (strncmp(p, "scenario_sha256=", 16) && (sb_add(&b, p, n) || sb_add(&b, "\n", 1)))
+            break;
+        p += n;
+        if (*p) p++;
+    }
+    if (!b.s) sb_add(&b, "", 0);
+    return b.s;
 }
 
 /* ------------------------------------------------------------ one run */
@@ -261,7 +321,10 @@ static int child_run(const sw_def *d, size_t k, const char *outdir, char *const 
     size_t nsets = 0;
     if (sw_run_sets(d, k, &sets, &nsets)) return CFII_ENOMEM;
     row_path(outdir, d, k, ".csv", csvp, sizeof csvp);
-    run_opts ro = {o->keep_csv ? csvp : NULL, NULL, o->version, NULL, 0, NULL};
+    run_opts ro = {o->keep_csv ? csvp : NULL, NULL, o->version, NULL, 0, NULL, NULL, 0};
+    /* Every run of the sweep from the bytes it was defined with. */
+    ro.data = o->scenario_data;
+    ro.len = o->scenario_len;
     run_outcome r;
     run_file(d->scenario, sets, nsets, &ro, &r);
     sw_free_sets(sets, nsets);
@@ -349,6 +412,8 @@ static cfii_status write_summary(const sw_def *d, const char *outdir, const char
     cfii_status rc = of_open(res->summary, &of, msg);
     if (rc) return rc;
     FILE *f = of_stream(of);
+    sbuf missing = {0};
+    size_t nmissing = 0;
     fprintf(f, "%s\n", hdr);
     size_t status_field = 1 + sw_ncolumns(d);
     res->failed = 0;
@@ -357,17 +422,32 @@ static cfii_status write_summary(const sw_def *d, const char *outdir, const char
         char rp[4096];
         row_path(outdir, d, k, ".row", rp, sizeof rp);
         char *row = read_line(rp);
-        if (!row) continue; /* not finished (interrupted) */
+        if (!row) {
+            /* Removed, or being run again, by another process (--fresh):
+             * this summary would lack it. */
+            char id[32], note[40];
+            sw_run_id(d, k, id, sizeof id);
+            snprintf(note, sizeof note, "%s%s", nmissing ? ", " : "", id);
+            if (nmissing++ < 20) sb_add(&missing, note, strlen(note));
+            continue;
+        }
         res->failed += (size_t)row_failed(row, status_field);
         fprintf(f, "%s\n", row);
         free(row);
     }
-    if (ferror(f)) {
+    if (nmissing) {
+        cfii_msgf(msg,
+                  "no summary written: %zu of the runs have no row (%s%s): another cfii process "
+                  "removed them or runs them again (--fresh?); rerun the sweep when it has ended",
+                  nmissing, missing.s ? missing.s : "", nmissing > 20 ? ", ..." : "");
+        rc = CFII_EBOUND;
+    } else if (ferror(f)) {
         cfii_msgf(msg, "cannot write %s: %s", of_name(of), strerror(errno));
         rc = CFII_EIO;
     } else {
         rc = of_commit(of, msg);
     }
+    free(missing.s);
     of_free(of);
     return rc;
 }
@@ -385,7 +465,19 @@ static cfii_status write_summary(const sw_def *d, const char *outdir, const char
 typedef struct locks {
     int fd;  /* -1: no locking (the file system has none) */
     int off; /* set when locking failed: warned once */
+    int ofd; /* open file description locks (Linux 3.15): a run's child shares them */
 } locks;
+
+/* fcntl with the open file description's command when there are such
+ * locks, else the process's (F_SETLK, F_SETLKW, F_GETLK). */
+static int lock_cmd(const locks *lk, int cmd)
+{
+#ifdef F_OFD_SETLK
+    if (lk->ofd) return cmd == F_SETLK ? F_OFD_SETLK : cmd == F_SETLKW ? F_OFD_SETLKW : F_OFD_GETLK;
+#endif
+    (void)lk;
+    return cmd;
+}
 
 /* 0: byte `at` locked; 1: held by another process (or, waiting, a signal
  * came first); -1: this file system cannot lock (then nothing is locked). */
@@ -393,7 +485,7 @@ static int lock_byte(locks *lk, off_t at, int wait)
 {
     if (lk->fd < 0) return 0;
     struct flock fl = {.l_type = F_WRLCK, .l_whence = SEEK_SET, .l_start = at, .l_len = 1};
-    if (!fcntl(lk->fd, wait ? F_SETLKW : F_SETLK, &fl)) return 0;
+    if (!fcntl(lk->fd, lock_cmd(lk, wait ? F_SETLKW : F_SETLK), &fl)) return 0;
     if (errno == EAGAIN || errno == EACCES || errno == EINTR) return 1;
     return -1;
 }
@@ -402,7 +494,7 @@ static void unlock_byte(locks *lk, off_t at)
 {
     if (lk->fd < 0) return;
     struct flock fl = {.l_type = F_UNLCK, .l_whence = SEEK_SET, .l_start = at, .l_len = 1};
-    fcntl(lk->fd, F_SETLK, &fl);
+    fcntl(lk->fd, lock_cmd(lk, F_SETLK), &fl);
 }
 
 static void locks_off(locks *lk, const char *why)
@@ -417,16 +509,53 @@ static void locks_off(locks *lk, const char *why)
     lk->off = 1;
 }
 
+/* Opens OUTDIR/sweep.lock and takes byte 0 (sweep.def's). A run's child
+ * shares the open file description, and with it the lock on its run: a
+ * child that outlives its sweep (for the instant before PR_SET_PDEATHSIG
+ * ends it) still holds its run, so no other process takes the run up
+ * meanwhile. */
 static void locks_open(locks *lk, const char *outdir)
 {
     char *p = path_join(outdir, "sweep.lock");
-    lk->fd = p ? open(p, O_RDWR | O_CREAT | O_CLOEXEC, 0644) : -1;
+    lk->fd = p ? open(p, O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644) : -1;
     lk->off = 0;
+    lk->ofd = 1;
     free(p);
-    if (lk->fd < 0 || lock_byte(lk, 0, 1) < 0)
-        locks_off(lk, strerror(errno));
-    else
-        unlock_byte(lk, 0);
+    int r = lock_byte(lk, 0, 1);
+    if (r < 0 && errno == EINVAL && lk->fd >= 0) {
+        lk->ofd = 0; /* a kernel without open file description locks */
+        r = lock_byte(lk, 0, 1);
+    }
+    if (lk->fd < 0 || r < 0) locks_off(lk, strerror(errno));
+}
+
+/* "DEV:INO/DEV:INO" of OUTDIR and of its lock file, or "" without locks. A
+ * folder copied elsewhere (cp -r, rsync) is another folder, whose lock file
+ * is new as well; a lock file replaced in the same folder is suspect. */
+static void lock_identity(const locks *lk, const char *outdir, char *buf, size_t size)
+{
+    struct stat st, dt;
+    if (lk->fd < 0 || fstat(lk->fd, &st) || stat(outdir, &dt)) {
+        snprintf(buf, size, "%s", "");
+        return;
+    }
+    snprintf(buf, size, "%llu:%llu/%llu:%llu", (unsigned long long)dt.st_dev,
+             (unsigned long long)dt.st_ino, (unsigned long long)st.st_dev,
+             (unsigned long long)st.st_ino);
+}
+
+/* Whether another process holds any of the runs [lo, hi) (one F_GETLK). */
+static int range_held(const locks *lk, size_t lo, size_t hi, size_t *which)
+{
+    if (lk->fd < 0 || hi <= lo) return 0;
+    struct flock fl = {.l_type = F_WRLCK,
+                       .l_whence = SEEK_SET,
+                       .l_start = (off_t)lo + 1,
+                       .l_len = (off_t)(hi - lo)};
+    if (fcntl(lk->fd, lock_cmd(lk, F_GETLK), &fl)) return 0;
+    if (fl.l_type == F_UNLCK) return 0;
+    *which = fl.l_start > 0 ? (size_t)fl.l_start - 1 : 0;
+    return 1;
 }
 
 /* Locks run k for this process: 0 locked, 1 another process has it. */
@@ -473,73 +602,206 @@ static void clean_stale(const char *runs, const sw_def *d, locks *lk)
     closedir(dir);
 }
 
-cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames, size_t nsub,
-                     const bt_opts *o, bt_result *res, cfii_msg *msg)
+/* The text of sweep.def for d: its id, size, the versions that define it,
+ * the lock file, the summary's header and the canonical definition. */
+static char *def_text(const sw_def *d, const char *hdr, const bt_opts *o, const char *lock)
+{
+    sbuf b = {0};
+    char line[400];
+    snprintf(line, sizeof line, "%s\nid=%s\nruns=%zu\ncfii=%s\nsundials=%s\nlock=%s\nheader=",
+             DEF_MAGIC, d->id, d->nruns, o->version ? o->version : "",
+             integ_sundials_version(), lock);
+    int bad = sb_add(&b, line, strlen(line)) || sb_add(&b, hdr, strlen(hdr)) ||
+              sb_add(&b, "\n", 1) || sb_add(&b, d->canonical, strlen(d->canonical));
+    if (bad) {
+        free(b.s);
+        return NULL;
+    }
+    return b.s;
+}
+
+/* Under byte 0: OUTDIR must hold this sweep (defined by this build, with
+ * this lock file), or nothing yet, when sweep.def is written. */
+static cfii_status define(const sw_def *d, const char *outdir, const char *hdr, const bt_opts *o,
+                          locks *lk, cfii_msg *msg)
 {
     cfii_status rc = CFII_ENOMEM;
-    char *hdr = NULL, *runs = NULL, *defp = NULL, *old_hdr = NULL, *deftext = NULL;
-    size_t *todo = NULL, ntodo = 0;
-    pid_t *pids = NULL;
-    size_t *pidk = NULL, *later = NULL, nlater = 0;
-    locks lk = {-1, 0};
-    int jobs = o->jobs > 0 ? o->jobs : 1;
-    double t0 = cfii_now();
-    memset(res, 0, sizeof *res);
-    if (!(hdr = header(d, subnames, nsub))) goto out;
-    if (!(runs = path_join(outdir, "runs")) || !(defp = path_join(outdir, "sweep.def"))) goto out;
-    rc = CFII_EIO;
-    if (mkdir_p(outdir) || mkdir_p(runs)) {
-        cfii_msgf(msg, "cannot create %s: %s", runs, strerror(errno));
-        goto out;
-    }
-    locks_open(&lk, outdir);
-    /* The directory must hold this sweep, or nothing yet; byte 0 makes the
-     * reading and the writing of sweep.def one step. */
-    lock_byte(&lk, 0, 1);
-    char old_id[65];
-    size_t old_runs = 0;
-    if (!read_def(outdir, old_id, &old_runs, &old_hdr)) {
-        if (strcmp(old_id, d->id)) {
-            cfii_msgf(msg,
-                      "%s holds another sweep (id %.12s, this one %.12s): use another "
-                      "directory",
-                      outdir, old_id, d->id);
-            rc = CFII_EUSAGE;
+    char *runs = path_join(outdir, "runs"), *defp = path_join(outdir, "sweep.def"), *text = NULL;
+    char *was = NULL, *now = NULL, lock[128];
+    def_info di = {0};
+    if (!runs || !defp) goto out;
+    lock_identity(lk, outdir, lock, sizeof lock);
+    rc = CFII_EUSAGE;
+    if (!read_def(outdir, &di)) {
+        if (strcmp(di.id, d->id)) {
+            if (!(was = without_sha(di.canonical)) || !(now = without_sha(d->canonical))) {
+                rc = CFII_ENOMEM;
+                goto out;
+            }
+            const char *old_sha = strstr(di.canonical, "scenario_sha256=");
+            if (!strcmp(was, now))
+                cfii_msgf(msg,
+                          "%s: the scenario %s has changed since this sweep was defined there "
+                          "(SHA-256 %.12s then, %.12s now): every run of a sweep uses the "
+                          "scenario it was defined with; restore the file, or use another "
+                          "directory",
+                          outdir, d->scenario, old_sha ? old_sha + 16 : "?", d->sha256);
+            else
+                cfii_msgf(msg,
+                          "%s holds another sweep (id %.12s, this one %.12s): use another "
+                          "directory",
+                          outdir, di.id, d->id);
             goto out;
+        }
+        if (strcmp(di.cfii, o->version ? o->version : "") ||
+            strcmp(di.sundials, integ_sundials_version())) {
+            cfii_msgf(msg,
+                      "%s: this sweep was defined by cfii %s with SUNDIALS %s, and this is cfii "
+                      "%s with SUNDIALS %s: their runs would be mixed in one summary; finish it "
+                      "with that build, or use another directory",
+                      outdir, *di.cfii ? di.cfii : "(an older version)",
+                      *di.sundials ? di.sundials : "(unknown)", o->version ? o->version : "",
+                      integ_sundials_version());
+            goto out;
+        }
+        const char *slash = di.lock ? strchr(di.lock, '/') : NULL;
+        const int same_dir = slash && !strncmp(di.lock, lock, (size_t)(slash - di.lock) + 1);
+        if (lk->fd >= 0 && di.lock && strcmp(di.lock, lock)) {
+            if (same_dir && !o->new_lock) {
+                cfii_msgf(msg,
+                          "%s/sweep.lock is not the lock file this sweep was defined with (it "
+                          "was removed or replaced), so a cfii process still working in %s "
+                          "would not be seen and a run could be run twice. When none is, run "
+                          "again with --new-lock",
+                          outdir, outdir);
+                goto out;
+            }
+            rc = CFII_ENOMEM;
+            if (!(text = def_text(d, hdr, o, lock))) goto out;
+            if ((rc = of_write_text(defp, text, msg))) goto out;
         }
     } else if (!access(defp, F_OK)) {
         cfii_msgf(msg,
                   "%s is not a sweep definition that cfii wrote (damaged?), so the runs in %s "
                   "belong to an unknown sweep: use another directory",
                   defp, outdir);
-        rc = CFII_EUSAGE;
         goto out;
     } else if (has_rows(runs)) {
         cfii_msgf(msg,
                   "%s holds the rows of runs but no sweep.def, so the sweep they belong to is "
                   "unknown: use another directory",
                   outdir);
-        rc = CFII_EUSAGE;
         goto out;
     } else {
-        sbuf b = {0};
-        char line[200];
-        snprintf(line, sizeof line, "%s\nid=%s\nruns=%zu\nheader=", DEF_MAGIC, d->id, d->nruns);
-        int bad = sb_add(&b, line, strlen(line)) || sb_add(&b, hdr, strlen(hdr)) ||
-                  sb_add(&b, "\n", 1) || sb_add(&b, d->canonical, strlen(d->canonical));
-        if (b.len && b.s[b.len - 1] == '\n') b.s[--b.len] = 0;
-        deftext = b.s;
-        if (bad) {
-            rc = CFII_ENOMEM;
-            goto out;
-        }
-        if ((rc = of_write_text(defp, deftext, msg))) goto out;
+        rc = CFII_ENOMEM;
+        if (!(text = def_text(d, hdr, o, lock))) goto out;
+        if ((rc = of_write_text(defp, text, msg))) goto out;
     }
+    rc = CFII_OK;
+out:
+    def_clear(&di);
+    free(was);
+    free(now);
+    free(text);
+    free(defp);
+    free(runs);
+    return rc;
+}
+
+/* Locks (l_type F_WRLCK) or unlocks (F_UNLCK) the runs [lo, hi) at once: 0, or -1. */
+static int range_lock(const locks *lk, short type, size_t lo, size_t hi)
+{
+    if (lk->fd < 0 || hi <= lo) return 0;
+    struct flock fl = {
+        .l_type = type, .l_whence = SEEK_SET, .l_start = (off_t)lo + 1, .l_len = (off_t)(hi - lo)};
+    return fcntl(lk->fd, lock_cmd(lk, F_SETLK), &fl) ? -1 : 0;
+}
+
+/* --fresh: forgets the finished runs of this shard while it holds all of
+ * them, so that no process runs one meanwhile; refused (CFII_EUSAGE) while
+ * another process holds one of them. */
+static cfii_status forget_runs(const sw_def *d, const char *outdir, const bt_opts *o, locks *lk,
+                               cfii_msg *msg)
+{
+    size_t held = 0, k;
+    const int all = o->nshard <= 1;
+    int busy = 0;
+    if (all) {
+        busy = range_held(lk, 0, d->nruns, &held) || range_lock(lk, F_WRLCK, 0, d->nruns);
+    } else {
+        for (k = 0; k < d->nruns && !busy; k++)
+            if (sw_in_shard(k, o->shard, o->nshard) && lock_run(lk, k, 0)) busy = 1, held = k;
+        for (size_t j = 0; busy && j + 1 < k; j++)
+            if (sw_in_shard(j, o->shard, o->nshard)) unlock_byte(lk, (off_t)j + 1);
+    }
+    if (busy) {
+        char id[32];
+        sw_run_id(d, held, id, sizeof id);
+        cfii_msgf(msg,
+                  "--fresh: another cfii process is running runs of this sweep in %s (%s, for "
+                  "one): wait for it to end, or use another directory",
+                  outdir, id);
+        return CFII_EUSAGE;
+    }
+    for (k = 0; k < d->nruns; k++)
+        if (sw_in_shard(k, o->shard, o->nshard)) remove_run_file(outdir, d, k, ".row", 0);
+    if (all) {
+        range_lock(lk, F_UNLCK, 0, d->nruns);
+    } else {
+        for (k = 0; k < d->nruns; k++)
+            if (sw_in_shard(k, o->shard, o->nshard)) unlock_byte(lk, (off_t)k + 1);
+    }
+    return CFII_OK;
+}
+
+/* Which runs have a row file: have[k] = 1 (one pass over the folder, not a
+ * look-up per run). */
+static void rows_present(const char *runs, const sw_def *d, unsigned char *have)
+{
+    DIR *dir = opendir(runs);
+    for (struct dirent *e; dir && (e = readdir(dir));) {
+        const char *nm = e->d_name;
+        const size_t len = strlen(nm);
+        char *end;
+        if (nm[0] != 'r' || len < 5 || strcmp(nm + len - 4, ".row")) continue;
+        unsigned long long k = strtoull(nm + 1, &end, 10);
+        if (end == nm + len - 4 && k < d->nruns) have[k] = 1;
+    }
+    if (dir) closedir(dir);
+}
+
+cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames, size_t nsub,
+                     const bt_opts *o, bt_result *res, cfii_msg *msg)
+{
+    cfii_status rc = CFII_ENOMEM;
+    char *hdr = NULL, *runs = NULL;
+    unsigned char *have = NULL;
+    size_t *todo = NULL, ntodo = 0;
+    pid_t *pids = NULL;
+    size_t *pidk = NULL, *later = NULL, nlater = 0;
+    locks lk = {-1, 0, 0};
+    int jobs = o->jobs > 0 ? o->jobs : 1;
+    double t0 = cfii_now();
+    const pid_t self = getpid();
+    memset(res, 0, sizeof *res);
+    if (!(hdr = header(d, subnames, nsub))) goto out;
+    if (!(runs = path_join(outdir, "runs"))) goto out;
+    rc = CFII_EIO;
+    if (mkdir_p(outdir) || mkdir_p(runs)) {
+        cfii_msgf(msg, "cannot create %s: %s", runs, strerror(errno));
+        goto out;
+    }
+    /* The directory must hold this sweep, or nothing yet; byte 0 (taken by
+     * locks_open) makes the reading and the writing of sweep.def one step. */
+    locks_open(&lk, outdir);
+    rc = define(d, outdir, hdr, o, &lk, msg);
     unlock_byte(&lk, 0);
+    if (rc) goto out;
+    if (o->fresh && (rc = forget_runs(d, outdir, o, &lk, msg))) goto out;
     clean_stale(runs, d, &lk);
     rc = CFII_ENOMEM;
     if (!(todo = calloc(d->nruns + 1, sizeof *todo)) ||
-        !(later = calloc(d->nruns + 1, sizeof *later)))
+        !(later = calloc(d->nruns + 1, sizeof *later)) || !(have = calloc(d->nruns + 1, 1)))
         goto out;
     if (!(pids = calloc((size_t)jobs, sizeof *pids)) ||
         !(pidk = calloc((size_t)jobs, sizeof *pidk)))
@@ -548,12 +810,14 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
     const size_t nfields = split_row(hdr, hf, 4096);
     for (size_t i = 0; i < nfields; i++)
         free(hf[i]);
+    rows_present(runs, d, have);
     for (size_t k = 0; k < d->nruns; k++) {
+        if (!(k & 4095) && o->stop && *o->stop) break;
         if (!sw_in_shard(k, o->shard, o->nshard)) continue;
         res->total++;
         char rp[4096];
         row_path(outdir, d, k, ".row", rp, sizeof rp);
-        if (!o->fresh && row_finished(rp, d, k, nfields))
+        if (have[k] && row_finished(rp, d, k, nfields))
             res->skipped++;
         else
             todo[ntodo++] = k;
@@ -580,9 +844,7 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
             }
             char rp[4096];
             row_path(outdir, d, k, ".row", rp, sizeof rp);
-            if (o->fresh && !waiting) {
-                remove(rp);
-            } else if (row_finished(rp, d, k, nfields)) {
+            if (row_finished(rp, d, k, nfields)) {
                 /* finished meanwhile by another process */
                 unlock_byte(&lk, (off_t)k + 1);
                 res->skipped++;
@@ -600,11 +862,15 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
                 break;
             }
             if (pid == 0) {
-                /* A run dies with the signals the sweep itself catches. */
+                /* A run dies with the signals the sweep itself catches, and
+                 * with the sweep: a run whose sweep was killed must not
+                 * write a row over what a later sweep did (it holds its
+                 * run's lock until it has gone, see locks_open). */
                 signal(SIGINT, SIG_DFL);
                 signal(SIGTERM, SIG_DFL);
                 signal(SIGHUP, SIG_DFL);
                 signal(SIGPIPE, SIG_DFL);
+                if (prctl(PR_SET_PDEATHSIG, SIGKILL) || getppid() != self) _exit(CFII_EINTR);
                 _exit(child_run(d, k, outdir, subnames, nsub, o));
             }
             size_t slot = 0;
@@ -680,24 +946,42 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
         rc = CFII_EINTR;
         goto out;
     }
+    if (o->stop && *o->stop) {
+        cfii_msgf(msg, "interrupted before the runs started");
+        rc = CFII_EINTR;
+        goto out;
+    }
     cfii_status rs = write_summary(d, outdir, hdr, o, res, msg);
     if (!rc) rc = rs;
     res->wall_time = cfii_now() - t0;
 out:
     if (lk.fd >= 0) close(lk.fd);
+    free(have);
     free(later);
     free(todo);
     free(pids);
     free(pidk);
-    free(deftext);
-    free(old_hdr);
-    free(defp);
     free(runs);
     free(hdr);
     return rc;
 }
 
 /* ------------------------------------------------------------ merge */
+
+static void fmt_id(char *buf, size_t size, size_t n, size_t k);
+
+/* Whether a row read for run k of n is whole: nfields fields (the
+ * header's), the first the run's id. */
+static int row_intact(const char *row, size_t n, size_t k, size_t nfields)
+{
+    char *f[4096], id[64];
+    const size_t nf = split_row(row, f, 4096);
+    fmt_id(id, sizeof id, n, k);
+    const int ok = nf == nfields && !strcmp(f[0], id);
+    for (size_t i = 0; i < nf; i++)
+        free(f[i]);
+    return ok;
+}
 
 /* Run k's id in a sweep of n runs, as sw_run_id writes it. */
 static void fmt_id(char *buf, size_t size, size_t n, size_t k)
@@ -714,29 +998,68 @@ cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *n
     char id[65] = "", *hdr = NULL, **rows = NULL, *outp = NULL;
     int *owner = NULL, *dup = NULL;
     size_t n = 0;
-    sbuf doubled = {0}, missing = {0};
-    size_t ndoubled = 0, nmissing = 0;
+    sbuf doubled = {0}, missing = {0}, damaged = {0};
+    size_t ndoubled = 0, nmissing = 0, ndamaged = 0, nfields = 0;
+    def_info first = {0};
     for (size_t i = 0; i < ndirs; i++) {
-        char did[65];
-        size_t dn = 0;
-        char *dh = NULL;
-        if (read_def(dirs[i], did, &dn, &dh)) {
+        def_info di;
+        if (read_def(dirs[i], &di)) {
             cfii_msgf(msg, "%s: no sweep here (no readable sweep.def)", dirs[i]);
             goto out;
         }
-        if (i == 0) {
-            memcpy(id, did, sizeof id);
-            n = dn;
-            hdr = dh;
-        } else {
-            free(dh);
-            if (strcmp(id, did) || dn != n) {
-                cfii_msgf(msg, "%s holds another sweep than %s (id %.12s against %.12s)", dirs[i],
-                          dirs[0], did, id);
-                rc = CFII_EUSAGE;
-                goto out;
-            }
+        /* The output is none of the inputs: a definition, a lock or a row. */
+        char *inputs[] = {path_join(dirs[i], "sweep.def"), path_join(dirs[i], "sweep.lock"),
+                          path_join(dirs[i], "runs/x")};
+        int clash = 0;
+        if (out && inputs[0] && inputs[1] && inputs[2]) {
+            clash = of_same_file(out, inputs[0]) || of_same_file(out, inputs[1]);
+            char *slash = strrchr(out, '/'), *odir = slash ? strndup(out, (size_t)(slash - out))
+                                                            : cfii_strdup(".");
+            inputs[2][strlen(inputs[2]) - 2] = 0; /* DIR/runs */
+            if (odir && !clash) clash = of_same_file(odir, inputs[2]);
+            free(odir);
         }
+        for (int q = 0; q < 3; q++)
+            free(inputs[q]);
+        if (clash) {
+            cfii_msgf(msg, "-o %s is one of the files of the sweep in %s, which it would replace",
+                      out, dirs[i]);
+            def_clear(&di);
+            rc = CFII_EUSAGE;
+            goto out;
+        }
+        if (i == 0) {
+            first = di;
+            memcpy(id, di.id, sizeof id);
+            n = di.nruns;
+            hdr = di.hdr;
+            first.hdr = NULL; /* hdr's */
+            continue;
+        }
+        const int other = strcmp(id, di.id) || di.nruns != n,
+                  build = strcmp(first.cfii, di.cfii) || strcmp(first.sundials, di.sundials);
+        if (other)
+            cfii_msgf(msg, "%s holds another sweep than %s (id %.12s against %.12s)", dirs[i],
+                      dirs[0], di.id, id);
+        else if (build)
+            cfii_msgf(msg,
+                      "%s was run by cfii %s with SUNDIALS %s, %s by cfii %s with SUNDIALS %s: "
+                      "runs of two builds are not merged",
+                      dirs[i], *di.cfii ? di.cfii : "(an older version)",
+                      *di.sundials ? di.sundials : "(unknown)", dirs[0],
+                      *first.cfii ? first.cfii : "(an older version)",
+                      *first.sundials ? first.sundials : "(unknown)");
+        def_clear(&di);
+        if (other || build) {
+            rc = CFII_EUSAGE;
+            goto out;
+        }
+    }
+    {
+        char *hf[4096];
+        nfields = split_row(hdr, hf, 4096);
+        for (size_t i = 0; i < nfields; i++)
+            free(hf[i]);
     }
     rc = CFII_ENOMEM;
     if (!(rows = calloc(n + 1, sizeof *rows)) || !(owner = calloc(n + 1, sizeof *owner)) ||
@@ -760,6 +1083,17 @@ cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *n
             char *row = p ? read_line(p) : NULL;
             free(p);
             if (!row) continue;
+            if (!row_intact(row, n, k, nfields)) {
+                /* Cut or damaged (a full disk, a crash before the rows were
+                 * durable): not a result. */
+                char idb[64], note[600];
+                fmt_id(idb, sizeof idb, n, k);
+                snprintf(note, sizeof note, "%s%s (in %.250s)", ndamaged ? ", " : "", idb,
+                         dirs[i]);
+                if (ndamaged++ < 20) sb_add(&damaged, note, strlen(note));
+                free(row);
+                continue;
+            }
             if (rows[k]) {
                 /* Doubled: remember the second directory; listed in run order below. */
                 if (!dup[k]) ndoubled++;
@@ -813,6 +1147,16 @@ cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *n
             if (nioerr++ < 20) sb_add(&ioerr, note, strlen(note));
         }
     }
+    if (ndamaged) {
+        cfii_msgf(msg,
+                  "%zu row%s damaged (%s%s): rerun the sweep (or its shard) to run %s again, "
+                  "then merge",
+                  ndamaged, ndamaged == 1 ? " is" : "s are", damaged.s,
+                  ndamaged > 20 ? ", ..." : "", ndamaged == 1 ? "it" : "them");
+        free(ioerr.s);
+        rc = CFII_EBOUND;
+        goto out;
+    }
     if (nioerr && !nmissing && !ndoubled) {
         cfii_msgf(msg,
                   "%zu of the %zu runs failed with an I/O error (%s%s): rerun the sweep (or its "
@@ -859,5 +1203,7 @@ out:
     free(outp);
     free(doubled.s);
     free(missing.s);
+    free(damaged.s);
+    def_clear(&first);
     return rc;
 }

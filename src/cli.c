@@ -31,7 +31,7 @@ static const char usage_text[] =
     "       cfii sweep SCENARIO -d OUTDIR [--grid PATH=V1,V2,...]... [--random "
     "PATH=LO:HI[:log]]...\n"
     "                  [--samples N] [--seed S] [--list FILE] [--jobs N] [--shard I/N]\n"
-    "                  [--keep-csv] [--fresh] [--set PATH=VALUE]... [--quiet]\n"
+    "                  [--keep-csv] [--fresh] [--new-lock] [--set PATH=VALUE]... [--quiet]\n"
     "       cfii merge [-o SUMMARY.csv] OUTDIR...\n"
     "       cfii --help | --version\n"
     "\n"
@@ -63,6 +63,8 @@ static const char usage_text[] =
     "  -j, --jobs N        runs at once (default: the number of cores)\n"
     "  --shard I/N         only the I-th of N shares (default: from SLURM_ARRAY_TASK_ID)\n"
     "  --keep-csv          keep each run's CSV in OUTDIR/runs\n"
+    "  --new-lock          take up a sweep whose OUTDIR/sweep.lock was removed or replaced\n"
+    "                      (only when no other cfii process works in OUTDIR)\n"
     "  merge               join the shards' runs into one summary.csv, checking that no run\n"
     "                      is missing or doubled\n"
     "\n"
@@ -213,7 +215,8 @@ static int cmd_run(const opts *o)
         return usage_error("%s", clash.text);
     }
     catch_signals(strcmp(csv, "-") != 0);
-    run_opts ro = {csv, o->summary, CFII_VERSION, stderr, !o->quiet && isatty(2), &interrupted};
+    run_opts ro = {csv,   o->summary, CFII_VERSION, stderr, !o->quiet && isatty(2), &interrupted,
+                   NULL, 0};
     run_outcome res;
     run_file(o->scenario, o->sets, o->nsets, &ro, &res);
     cfii_status rc = res.status;
@@ -331,7 +334,8 @@ static int cmd_sweep(int ac, char **av)
         {"jobs", required_argument, NULL, 'j'},   {"shard", required_argument, NULL, 'h'},
         {"keep-csv", no_argument, NULL, 'k'},     {"fresh", no_argument, NULL, 'f'},
         {"resume", no_argument, NULL, 'R'},       {"set", required_argument, NULL, 'S'},
-        {"quiet", no_argument, NULL, 'q'},        {NULL, 0, NULL, 0}};
+        {"quiet", no_argument, NULL, 'q'},        {"new-lock", no_argument, NULL, 'L'},
+        {NULL, 0, NULL, 0}};
     int rc = -1, c, shard = 0, nshard = 0, seed_given = 0, quiet = 0;
     long samples = 0;
     unsigned long long seed = 0;
@@ -343,6 +347,12 @@ static int cmd_sweep(int ac, char **av)
     scn_scenario *s = NULL;
     sw_def *d = NULL;
     cfii_msg msg = {{0}};
+    unsigned char *data = NULL;
+    size_t len = 0;
+    /* A signal ends the sweep at any stage, also while millions of runs are
+     * being set up (the stages poll the flag). */
+    catch_signals(1);
+    bo.stop = &interrupted;
     if (!sets || !axes) {
         rc = CFII_ENOMEM;
         goto out;
@@ -367,6 +377,9 @@ static int cmd_sweep(int ac, char **av)
             break;
         case 'R':
             bo.fresh = 0;
+            break;
+        case 'L':
+            bo.new_lock = 1;
             break;
         case 'q':
             quiet = 1;
@@ -440,7 +453,13 @@ static int cmd_sweep(int ac, char **av)
     bo.nshard = nshard;
     bo.progress = !quiet && isatty(2);
     const char *scenario = av[optind];
-    if ((rc = scn_load(scenario, sets, nsets, &s, &msg))) goto fail;
+    /* The scenario is read once: every run of this sweep is run from these
+     * bytes, whatever happens to the file meanwhile; another process (a
+     * resume, a shard) whose file differs is refused (batch.c). */
+    if ((rc = scn_read_file(scenario, &data, &len, &msg))) goto fail;
+    bo.scenario_data = data;
+    bo.scenario_len = len;
+    if ((rc = scn_load_buffer(scenario, data, len, sets, nsets, &s, &msg))) goto fail;
     print_warnings(&s->warnings);
     rc = sw_build(s, sets, nsets, axes, naxes, list, samples, seed_given, seed, &d, &msg);
     if (rc == CFII_EUSAGE) {
@@ -455,7 +474,7 @@ static int cmd_sweep(int ac, char **av)
         scn_scenario *s0 = NULL;
         cl_model *m0 = NULL;
         if ((rc = sw_run_sets(d, 0, &rs, &nrs))) goto fail;
-        rc = scn_load(scenario, rs, nrs, &s0, &msg);
+        rc = scn_load_buffer(scenario, data, len, rs, nrs, &s0, &msg);
         if (!rc) rc = cl_build(s0, &m0, &msg);
         if (!rc) print_warnings(cl_warnings(m0));
         cl_free(m0);
@@ -474,8 +493,11 @@ static int cmd_sweep(int ac, char **av)
     for (size_t j = 0; j < s->nsub; j++)
         names[j] = s->subs[j].name;
     bt_result res;
-    catch_signals(1);
-    bo.stop = &interrupted;
+    if (interrupted) {
+        rc = CFII_EINTR;
+        cfii_msgf(&msg, "interrupted before the runs started");
+        goto fail;
+    }
     rc = bt_sweep(d, dir, names, s->nsub, &bo, &res, &msg);
     free(names);
     if (rc) goto fail;
@@ -490,6 +512,7 @@ static int cmd_sweep(int ac, char **av)
 fail:
     fprintf(stderr, "cfii: %s\n", msg.text[0] ? msg.text : cfii_status_str(rc));
 out:
+    free(data);
     sw_free(d);
     scn_free(s);
     for (size_t i = 0; axes && i < naxes; i++) {

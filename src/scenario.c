@@ -63,7 +63,7 @@ static cfii_status read_root(rd *r, yaml_node_t *root)
  * /dev/zero, or a file that is no scenario, must not fill the memory). A
  * signal while opening or reading (a FIFO nobody writes) ends the wait:
  * CFII_EINTR, for the CLI's 128 + signal. */
-static cfii_status read_file(const char *path, unsigned char **buf, size_t *len, cfii_msg *msg)
+cfii_status scn_read_file(const char *path, unsigned char **buf, size_t *len, cfii_msg *msg)
 {
     int fd = open(path, O_RDONLY | O_CLOEXEC);
     if (fd < 0) {
@@ -226,7 +226,7 @@ cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scen
 {
     unsigned char *buf = NULL;
     size_t len = 0;
-    cfii_status rc = read_file(path, &buf, &len, msg);
+    cfii_status rc = scn_read_file(path, &buf, &len, msg);
     if (!rc) rc = scn_load_buffer(path, buf, len, sets, nsets, out, msg);
     free(buf);
     return rc;

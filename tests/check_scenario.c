@@ -66,7 +66,7 @@ START_TEST(bad_catalogue)
         ck_assert_msg(want_status >= 0 && want_msg[0] && want_at[0], "%s: header incomplete",
                       names[i]);
         /* Load, build and run (without a CSV), as `cfii run` would. */
-        run_opts ro = {NULL, NULL, "test", NULL, 0, NULL};
+        run_opts ro = {NULL, NULL, "test", NULL, 0, NULL, NULL, 0};
         run_outcome res;
         run_file(path, NULL, 0, &ro, &res);
         cfii_status st = res.status;

@@ -2,10 +2,12 @@
  * batch.h: running a sweep on this machine's cores, sharded for a cluster,
  * resumable, and merging the shards.
  *
- * OUTDIR/sweep.def   the sweep's definition and id (a rerun must match it)
- * OUTDIR/runs/ID.row one finished run's summary row, written to a temporary
- *                    name and renamed, so a crash or a kill loses no finished
- *                    run and leaves no half row
+ * OUTDIR/sweep.def   the sweep's definition and id, the cfii and SUNDIALS
+ *                    versions and the lock file's identity (a rerun must
+ *                    match all of them, and so the scenario's SHA-256)
+ * OUTDIR/runs/ID.row one finished run's summary row, written through
+ *                    ofile.h (durable, then renamed), so a crash or a kill
+ *                    loses no finished run and leaves no half row
  * OUTDIR/runs/ID.csv the run's CSV, with keep_csv
  * OUTDIR/sweep.lock  record locks: byte 1 + k is held by the process that
  *                    runs run k, byte 0 while sweep.def is read or written,
@@ -25,8 +27,13 @@ typedef struct bt_opts {
     int keep_csv;      /* keep each run's CSV */
     int fresh;         /* forget the runs already finished (default: resume) */
     int progress;      /* a progress line on stderr */
+    int new_lock;      /* take up a sweep whose sweep.lock was removed or replaced */
     const char *version;
     const volatile int *stop; /* non-zero: stop (running runs are ended, CFII_EINTR) */
+    /* The scenario's bytes as read when the sweep started: every run of
+     * this process is run from them, not from the file again. */
+    const unsigned char *scenario_data;
+    size_t scenario_len;
 } bt_opts;
 
 typedef struct bt_result {

@@ -20,6 +20,9 @@ typedef struct run_opts {
     int progress;        /* draw a progress bar on diag */
     const volatile int *stop; /* when it becomes non-zero the run stops (CFII_EINTR), its
                                  CSV kept under the partial name; NULL: never */
+    const unsigned char *data; /* the scenario's bytes, read already (a sweep's), or NULL:
+                                  read the file */
+    size_t len;
 } run_opts;
 
 typedef struct run_outcome {

@@ -194,6 +194,10 @@ typedef struct scn_scenario {
 cfii_status scn_load(const char *path, char *const *sets, size_t nsets, scn_scenario **out,
                      cfii_msg *msg);
 
+/* Reads a scenario file's bytes as scn_load does (at most SCN_MAX_BYTES;
+ * CFII_EINTR when a signal interrupts the wait on a FIFO). */
+cfii_status scn_read_file(const char *path, unsigned char **buf, size_t *len, cfii_msg *msg);
+
 /* The same from a buffer; name stands for the file in messages. */
 cfii_status scn_load_buffer(const char *name, const unsigned char *data, size_t len,
                             char *const *sets, size_t nsets, scn_scenario **out, cfii_msg *msg);
