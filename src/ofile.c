@@ -115,7 +115,7 @@ cfii_status of_open(const char *path, of_file **out, cfii_msg *msg)
                 unlink(o->tmp);
             }
             errno = e;
-            rc = open_failed(msg, o->tmp);
+            rc = open_failed(msg, o->final);
             goto fail;
         }
     }

@@ -562,13 +562,10 @@ double out_t_reached(const out_run *r)
     return r->nrows ? r->t_last : r->s->t0;
 }
 
-cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta, cfii_msg *msg)
+cfii_status out_summary(const out_run *r, of_file *o, const out_meta *meta, cfii_msg *msg)
 {
     const scn_scenario *s = r->s;
-    /* "-": standard output, as for the CSV. */
-    of_file *o = NULL;
-    cfii_status rc = of_open(path, &o, msg);
-    if (rc) return rc;
+    cfii_status rc;
     FILE *f = of_stream(o);
     json_ks(f, "{\n  ", "cfii_version", meta->version);
     json_ks(f, ",\n  ", "sundials_version", integ_sundials_version());
@@ -654,7 +651,6 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
     } else {
         rc = of_commit(o, msg);
     }
-    of_free(o);
     return rc;
 }
 

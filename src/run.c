@@ -8,6 +8,7 @@
 
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "cfii/closedloop.h"
 #include "cfii/scenario.h"
@@ -45,6 +46,7 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
     scn_scenario *s = NULL;
     cl_model *m = NULL;
     out_run *r = NULL;
+    of_file *sum = NULL;
     double w0 = cfii_now();
     memset(out, 0, sizeof *out);
     cfii_status rc = o->data ? scn_load_buffer(scenario, o->data, o->len, sets, nsets, &s,
@@ -57,6 +59,13 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
     for (size_t i = 0; o->diag && i < cl_warnings(m)->n; i++)
         fprintf(o->diag, "cfii: %s\n", cl_warnings(m)->items[i]);
     if ((rc = out_open(m, s, o->csv, &r, &out->msg))) goto done;
+    /* The summary's file is made before the run, so that a summary that
+     * cannot be written (a missing folder) fails the run before its CSV is
+     * complete; a FIFO is opened at the end, when its reader may be there. */
+    struct stat st;
+    if (o->summary && !(stat(o->summary, &st) == 0 && S_ISFIFO(st.st_mode)) &&
+        (rc = of_open(o->summary, &sum, &out->msg)))
+        goto done;
     rc = CFII_ENOMEM;
     out->subnames = calloc(s->nsub, sizeof *out->subnames);
     out->metrics = calloc(s->nsub, sizeof *out->metrics);
@@ -107,7 +116,8 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
                          rc         ? out->msg.text
                          : rc_bound ? bmsg.text
                                     : NULL};
-        cfii_status rs = out_summary(r, o->summary, &meta, &smsg);
+        cfii_status rs = sum ? CFII_OK : of_open(o->summary, &sum, &smsg);
+        if (!rs) rs = out_summary(r, sum, &meta, &smsg);
         if (rs && !rc) {
             rc = rs;
             out->msg = smsg;
@@ -122,6 +132,7 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
 done:
     if (!out->wall_time) out->wall_time = cfii_now() - w0;
     out->status = rc;
+    of_free(sum);
     out_free(r);
     cl_free(m);
     scn_free(s);

@@ -12,6 +12,7 @@
 #include "cfii/closedloop.h"
 #include "cfii/error.h"
 #include "cfii/integrator.h"
+#include "cfii/ofile.h"
 #include "cfii/scenario.h"
 
 typedef struct out_run out_run;
@@ -56,8 +57,8 @@ typedef struct out_meta {
     const char *message; /* failure message, or NULL */
 } out_meta;
 
-/* Writes the summary JSON (atomically: temporary name, then rename). */
-cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta, cfii_msg *msg);
+/* Writes the summary JSON into o (opened with of_open) and commits it. */
+cfii_status out_summary(const out_run *r, of_file *o, const out_meta *meta, cfii_msg *msg);
 
 /* `cfii check --json`: what the scenario resolved to, as JSON (for the plot
  * scripts, which read no scenario themselves): the time grid, the settle
