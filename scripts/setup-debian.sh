@@ -11,7 +11,7 @@ set -euo pipefail
 # the tests and the plot scripts need.
 build_pkgs=(build-essential cmake pkg-config libsundials-dev libyaml-dev libmuparser-dev
             liblapack-dev libblas-dev libsuitesparse-dev nettle-dev check)
-test_pkgs=(python3 python3-venv valgrind man-db)
+test_pkgs=(python3 python3-venv valgrind man-db strace)
 pkgs=("${build_pkgs[@]}" "${test_pkgs[@]}")
 top=$(cd "$(dirname "$0")/.." && pwd)
 

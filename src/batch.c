@@ -15,9 +15,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/prctl.h>
+#include <sys/random.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "cfii/ofile.h"
@@ -220,8 +222,8 @@ static int mkdir_p(const char *dir)
 typedef struct def_info {
     char id[65];
     size_t nruns;
-    char *hdr;       /* the summary's header */
-    char *cfii;      /* the cfii and SUNDIALS versions that defined it ("" when unknown) */
+    char *hdr;  /* the summary's header */
+    char *cfii; /* the cfii and SUNDIALS versions that defined it ("" when unknown) */
     char *sundials;
     char *lock;      /* "DEV:INO" of the sweep.lock it was defined with, or NULL */
     char *canonical; /* the definition's canonical text (sw_def's) */
@@ -302,8 +304,7 @@ static char *without_sha(const char *canon)
     sbuf b = {0};
     for (const char *p = canon ? canon : ""; *p;) {
         size_t n = strcspn(p, "\n");
-        if (strncmp(p, "scenario_sha256=", 16) && (sb_add(&b, p, n) || sb_add(&b, "\n", 1)))
-            break;
+        if (strncmp(p, "scenario_sha256=", 16) && (sb_add(&b, p, n) || sb_add(&b, "\n", 1))) break;
         p += n;
         if (*p) p++;
     }
@@ -463,9 +464,10 @@ static cfii_status write_summary(const sw_def *d, const char *outdir, const char
  * its temporary files, so one process never deletes another's. */
 
 typedef struct locks {
-    int fd;  /* -1: no locking (the file system has none) */
-    int off; /* set when locking failed: warned once */
-    int ofd; /* open file description locks (Linux 3.15): a run's child shares them */
+    int fd;       /* -1: no locking (the file system has none) */
+    int off;      /* set when locking failed: warned once */
+    int ofd;      /* open file description locks (Linux 3.15): a run's child shares them */
+    char tag[40]; /* the lock file's own random tag (its contents), "" without locks */
 } locks;
 
 /* fcntl with the open file description's command when there are such
@@ -526,22 +528,47 @@ static void locks_open(locks *lk, const char *outdir)
         lk->ofd = 0; /* a kernel without open file description locks */
         r = lock_byte(lk, 0, 1);
     }
-    if (lk->fd < 0 || r < 0) locks_off(lk, strerror(errno));
+    if (lk->fd < 0 || r < 0) {
+        locks_off(lk, strerror(errno));
+        return;
+    }
+    /* The file's tag tells it from one made anew at the same name (which
+     * may well have the same inode number): the first process to hold
+     * byte 0 of a new, empty file writes it. */
+    char buf[sizeof lk->tag] = "";
+    ssize_t n = pread(lk->fd, buf, sizeof buf - 1, 0);
+    buf[n > 0 ? n : 0] = 0;
+    buf[strspn(buf, "0123456789abcdef")] = 0;
+    if (strlen(buf) != 32) {
+        unsigned char raw[16];
+        if (getrandom(raw, sizeof raw, 0) != (ssize_t)sizeof raw) {
+            struct timespec ts;
+            clock_gettime(CLOCK_REALTIME, &ts);
+            snprintf((char *)raw, sizeof raw, "%08lx%07lx", (long)ts.tv_nsec ^ (long)getpid(),
+                     (long)ts.tv_sec);
+        }
+        for (size_t i = 0; i < sizeof raw; i++)
+            snprintf(buf + 2 * i, 3, "%02x", raw[i]);
+        if (pwrite(lk->fd, buf, 32, 0) != 32 || ftruncate(lk->fd, 32)) {
+            locks_off(lk, strerror(errno));
+            return;
+        }
+    }
+    snprintf(lk->tag, sizeof lk->tag, "%s", buf);
 }
 
-/* "DEV:INO/DEV:INO" of OUTDIR and of its lock file, or "" without locks. A
- * folder copied elsewhere (cp -r, rsync) is another folder, whose lock file
- * is new as well; a lock file replaced in the same folder is suspect. */
+/* "DEV:INO/TAG" of OUTDIR and of its lock file, or "" without locks. A
+ * folder copied elsewhere (cp -r, rsync) is another folder, which records
+ * its own; a lock file replaced in the same folder is suspect. */
 static void lock_identity(const locks *lk, const char *outdir, char *buf, size_t size)
 {
-    struct stat st, dt;
-    if (lk->fd < 0 || fstat(lk->fd, &st) || stat(outdir, &dt)) {
+    struct stat dt;
+    if (lk->fd < 0 || stat(outdir, &dt)) {
         snprintf(buf, size, "%s", "");
         return;
     }
-    snprintf(buf, size, "%llu:%llu/%llu:%llu", (unsigned long long)dt.st_dev,
-             (unsigned long long)dt.st_ino, (unsigned long long)st.st_dev,
-             (unsigned long long)st.st_ino);
+    snprintf(buf, size, "%llu:%llu/%s", (unsigned long long)dt.st_dev,
+             (unsigned long long)dt.st_ino, lk->tag);
 }
 
 /* Whether another process holds any of the runs [lo, hi) (one F_GETLK). */
@@ -608,9 +635,9 @@ static char *def_text(const sw_def *d, const char *hdr, const bt_opts *o, const 
 {
     sbuf b = {0};
     char line[400];
-    snprintf(line, sizeof line, "%s\nid=%s\nruns=%zu\ncfii=%s\nsundials=%s\nlock=%s\nheader=",
-             DEF_MAGIC, d->id, d->nruns, o->version ? o->version : "",
-             integ_sundials_version(), lock);
+    snprintf(line, sizeof line,
+             "%s\nid=%s\nruns=%zu\ncfii=%s\nsundials=%s\nlock=%s\nheader=", DEF_MAGIC, d->id,
+             d->nruns, o->version ? o->version : "", integ_sundials_version(), lock);
     int bad = sb_add(&b, line, strlen(line)) || sb_add(&b, hdr, strlen(hdr)) ||
               sb_add(&b, "\n", 1) || sb_add(&b, d->canonical, strlen(d->canonical));
     if (bad) {
@@ -666,6 +693,7 @@ static cfii_status define(const sw_def *d, const char *outdir, const char *hdr, 
         }
         const char *slash = di.lock ? strchr(di.lock, '/') : NULL;
         const int same_dir = slash && !strncmp(di.lock, lock, (size_t)(slash - di.lock) + 1);
+        /* A folder copied or restored elsewhere records its own lock. */
         if (lk->fd >= 0 && di.lock && strcmp(di.lock, lock)) {
             if (same_dir && !o->new_lock) {
                 cfii_msgf(msg,
@@ -779,7 +807,7 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
     size_t *todo = NULL, ntodo = 0;
     pid_t *pids = NULL;
     size_t *pidk = NULL, *later = NULL, nlater = 0;
-    locks lk = {-1, 0, 0};
+    locks lk = {-1, 0, 0, ""};
     int jobs = o->jobs > 0 ? o->jobs : 1;
     double t0 = cfii_now();
     const pid_t self = getpid();
@@ -1013,8 +1041,8 @@ cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *n
         int clash = 0;
         if (out && inputs[0] && inputs[1] && inputs[2]) {
             clash = of_same_file(out, inputs[0]) || of_same_file(out, inputs[1]);
-            char *slash = strrchr(out, '/'), *odir = slash ? strndup(out, (size_t)(slash - out))
-                                                            : cfii_strdup(".");
+            char *slash = strrchr(out, '/'),
+                 *odir = slash ? strndup(out, (size_t)(slash - out)) : cfii_strdup(".");
             inputs[2][strlen(inputs[2]) - 2] = 0; /* DIR/runs */
             if (odir && !clash) clash = of_same_file(odir, inputs[2]);
             free(odir);
@@ -1088,8 +1116,7 @@ cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *n
                  * durable): not a result. */
                 char idb[64], note[600];
                 fmt_id(idb, sizeof idb, n, k);
-                snprintf(note, sizeof note, "%s%s (in %.250s)", ndamaged ? ", " : "", idb,
-                         dirs[i]);
+                snprintf(note, sizeof note, "%s%s (in %.250s)", ndamaged ? ", " : "", idb, dirs[i]);
                 if (ndamaged++ < 20) sb_add(&damaged, note, strlen(note));
                 free(row);
                 continue;

@@ -215,7 +215,7 @@ static int cmd_run(const opts *o)
         return usage_error("%s", clash.text);
     }
     catch_signals(strcmp(csv, "-") != 0);
-    run_opts ro = {csv,   o->summary, CFII_VERSION, stderr, !o->quiet && isatty(2), &interrupted,
+    run_opts ro = {csv,  o->summary, CFII_VERSION, stderr, !o->quiet && isatty(2), &interrupted,
                    NULL, 0};
     run_outcome res;
     run_file(o->scenario, o->sets, o->nsets, &ro, &res);
@@ -327,15 +327,21 @@ static int slurm_shard(int *shard, int *nshard, cfii_msg *why)
 
 static int cmd_sweep(int ac, char **av)
 {
-    static const struct option lo[] = {
-        {"dir", required_argument, NULL, 'd'},    {"grid", required_argument, NULL, 'g'},
-        {"random", required_argument, NULL, 'r'}, {"samples", required_argument, NULL, 'n'},
-        {"seed", required_argument, NULL, 'e'},   {"list", required_argument, NULL, 'l'},
-        {"jobs", required_argument, NULL, 'j'},   {"shard", required_argument, NULL, 'h'},
-        {"keep-csv", no_argument, NULL, 'k'},     {"fresh", no_argument, NULL, 'f'},
-        {"resume", no_argument, NULL, 'R'},       {"set", required_argument, NULL, 'S'},
-        {"quiet", no_argument, NULL, 'q'},        {"new-lock", no_argument, NULL, 'L'},
-        {NULL, 0, NULL, 0}};
+    static const struct option lo[] = {{"dir", required_argument, NULL, 'd'},
+                                       {"grid", required_argument, NULL, 'g'},
+                                       {"random", required_argument, NULL, 'r'},
+                                       {"samples", required_argument, NULL, 'n'},
+                                       {"seed", required_argument, NULL, 'e'},
+                                       {"list", required_argument, NULL, 'l'},
+                                       {"jobs", required_argument, NULL, 'j'},
+                                       {"shard", required_argument, NULL, 'h'},
+                                       {"keep-csv", no_argument, NULL, 'k'},
+                                       {"fresh", no_argument, NULL, 'f'},
+                                       {"resume", no_argument, NULL, 'R'},
+                                       {"set", required_argument, NULL, 'S'},
+                                       {"quiet", no_argument, NULL, 'q'},
+                                       {"new-lock", no_argument, NULL, 'L'},
+                                       {NULL, 0, NULL, 0}};
     int rc = -1, c, shard = 0, nshard = 0, seed_given = 0, quiet = 0;
     long samples = 0;
     unsigned long long seed = 0;
@@ -556,14 +562,11 @@ static int cmd_merge(int ac, char **av)
 
 int cli_main(int argc, char **argv)
 {
-    static const struct option longopts[] = {{"output", required_argument, NULL, 'o'},
-                                             {"summary", required_argument, NULL, 's'},
-                                             {"set", required_argument, NULL, 'S'},
-                                             {"quiet", no_argument, NULL, 'q'},
-                                             {"json", required_argument, NULL, 'J'},
-                                             {"help", no_argument, NULL, 'h'},
-                                             {"version", no_argument, NULL, 'V'},
-                                             {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {
+        {"output", required_argument, NULL, 'o'}, {"summary", required_argument, NULL, 's'},
+        {"set", required_argument, NULL, 'S'},    {"quiet", no_argument, NULL, 'q'},
+        {"json", required_argument, NULL, 'J'},   {"help", no_argument, NULL, 'h'},
+        {"version", no_argument, NULL, 'V'},      {NULL, 0, NULL, 0}};
     opts o = {0};
     int rc;
     if (argc < 2) return usage_error("%s", "no command given");

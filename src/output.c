@@ -82,8 +82,8 @@ struct out_run {
     const scn_scenario *s;
     size_t *sel, nsel;
     double *row;
-    of_file *of; /* the CSV (ofile.h), or NULL */
-    FILE *f;     /* its stream until out_close */
+    of_file *of;  /* the CSV (ofile.h), or NULL */
+    FILE *f;      /* its stream until out_close */
     metrics *met; /* per subsystem */
     cl_subinfo *info;
     bound *bounds; /* per expect */

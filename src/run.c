@@ -49,9 +49,9 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
     of_file *sum = NULL;
     double w0 = cfii_now();
     memset(out, 0, sizeof *out);
-    cfii_status rc = o->data ? scn_load_buffer(scenario, o->data, o->len, sets, nsets, &s,
-                                               &out->msg)
-                             : scn_load(scenario, sets, nsets, &s, &out->msg);
+    cfii_status rc = o->data
+                         ? scn_load_buffer(scenario, o->data, o->len, sets, nsets, &s, &out->msg)
+                         : scn_load(scenario, sets, nsets, &s, &out->msg);
     if (rc) goto done;
     for (size_t i = 0; o->diag && i < s->warnings.n; i++)
         fprintf(o->diag, "cfii: %s\n", s->warnings.items[i]);

@@ -33,36 +33,6 @@ kill_group_after() {
     kill -"$3" -- -"$pid" 2>/dev/null
     wait "$pid" 2>/dev/null
 }
-rows_in() { ls "$1/runs" 2>/dev/null | grep -c '\.row$'; }
-# hold DIR K...: another process holding runs K... of the sweep in DIR (the
-# lock a sweep takes on byte 1 + K of DIR/sweep.lock while it runs K), until
-# release. A sweep cannot run them meanwhile, which makes the point where
-# a sweep stops exact.
-hold() {
-    local d=$1
-    shift
-    mkdir -p "$d"
-    rm -f "$d.held"
-    python3 -c '
-import fcntl, os, sys, time
-fd = os.open(sys.argv[1] + "/sweep.lock", os.O_RDWR | os.O_CREAT, 0o644)
-for k in sys.argv[3:]:
-    fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB, 1, int(k) + 1)
-open(sys.argv[2], "w").close()
-while True:
-    time.sleep(3600)' "$d" "$d.held" "$@" &
-    holder=$!
-    while [ ! -e "$d.held" ] && kill -0 "$holder" 2>/dev/null; do sleep 0.01; done
-}
-release() {
-    kill "$holder" 2>/dev/null
-    wait "$holder" 2>/dev/null
-}
-# wait_rows DIR N PID: until DIR holds N rows, or PID has ended.
-wait_rows() {
-    while [ "$(rows_in "$1")" -lt "$2" ] && kill -0 "$3" 2>/dev/null; do sleep 0.01; done
-}
-
 # Killed with SIGKILL (the whole process group) at an exact point: runs 8
 # to 15 are held by another process, so the sweep runs 0 to 7 and waits;
 # then resumed, it runs the eight others and gives the same summary.

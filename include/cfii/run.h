@@ -18,8 +18,8 @@ typedef struct run_opts {
     const char *version; /* cfii's version, for the summary */
     FILE *diag;          /* warnings, bound failures and a progress bar go here; NULL: silent */
     int progress;        /* draw a progress bar on diag */
-    const volatile int *stop; /* when it becomes non-zero the run stops (CFII_EINTR), its
-                                 CSV kept under the partial name; NULL: never */
+    const volatile int *stop;  /* when it becomes non-zero the run stops (CFII_EINTR), its
+                                  CSV kept under the partial name; NULL: never */
     const unsigned char *data; /* the scenario's bytes, read already (a sweep's), or NULL:
                                   read the file */
     size_t len;
