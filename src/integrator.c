@@ -376,11 +376,9 @@ cfii_status integ_run(cl_model *m, const scn_scenario *s, integ_output_fn out, v
     }
 
     if ((rc = out(udata, t, N_VGetArrayPointer(y), msg))) goto out;
-    long nout = (long)floor((s->tend - s->t0) / s->dt + 1e-9);
-    int extra = s->t0 + (double)nout * s->dt < s->tend * (1 - 1e-12) - 1e-300;
-    for (long k = 1; k <= nout + extra; k++) {
-        double tout = k <= nout ? s->t0 + (double)k * s->dt : s->tend;
-        if (tout > s->tend) tout = s->tend;
+    const long nrows = scn_grid_rows(s);
+    for (long k = 1; k < nrows; k++) {
+        const double tout = scn_grid_time(s, k);
         while ((flag = CVode(cv, tout, y, &t, CV_NORMAL)) == CV_ROOT_RETURN) {
             /* An input enters or leaves saturation: restart the BDF history
              * there, so that no step straddles the kink of sat(v). */

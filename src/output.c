@@ -92,6 +92,7 @@ struct out_run {
     bound *bounds; /* per expect */
     long *expect_col;
     long nrows;
+    int tprec; /* t's significant digits (scn_grid_digits) */
     double t_last, settle;
     char *fbuf;
     writer *w;       /* NULL: no CSV */
@@ -125,7 +126,7 @@ static int write_row(writer *w, const double *row)
     char *p = w->line;
     for (size_t k = 0; k < r->nsel; k++) {
         if (k) *p++ = ',';
-        p += nf_double(p, row[r->sel[k]], r->s->precision);
+        p += nf_double(p, row[r->sel[k]], k ? r->s->precision : r->tprec);
     }
     *p++ = '\n';
     if (fwrite(w->line, 1, (size_t)(p - w->line), r->f) != (size_t)(p - w->line))
@@ -327,6 +328,7 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
     if (!r) goto out;
     r->m = m;
     r->s = s;
+    r->tprec = scn_grid_digits(s);
     r->settle = s->settle;
     size_t nsub = s->nsub;
     r->row = calloc(cl_ncolumns(m), sizeof *r->row);

@@ -10,12 +10,14 @@
  * --set argument. The document is then walked section by section
  * (read_root, with the readers of scn_sections.c, which validate them and
  * check the Hurwitz conditions of docs/model.md sections 1 and 3).
+ * The output times (scn_grid_*) come from the time section alone.
  */
 #define _POSIX_C_SOURCE 200809L
 #include "cfii/scenario.h"
 
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <nettle/sha2.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -408,4 +410,48 @@ out:
     if (have_parser) yaml_parser_delete(&parser);
     scn_free(s);
     return rc;
+}
+
+/* ------------------------------------------------------------- time grid */
+
+/* How near tend the last step of the grid must come to be moved onto it. */
+static double grid_snap(const scn_scenario *s)
+{
+    return fmax(1e-9 * s->dt, SCN_TIME_RES * fmax(fabs(s->t0), fabs(s->tend)));
+}
+
+/* The steps of the grid, n, and whether tend is a row after t0 + n dt. */
+static long grid_steps(const scn_scenario *s, int *extra)
+{
+    const long n = (long)floor((s->tend - s->t0) / s->dt + 1e-9);
+    *extra = n == 0 || s->tend - (s->t0 + (double)n * s->dt) > grid_snap(s);
+    return n;
+}
+
+long scn_grid_rows(const scn_scenario *s)
+{
+    int extra;
+    return grid_steps(s, &extra) + 1 + extra;
+}
+
+double scn_grid_time(const scn_scenario *s, long k)
+{
+    int extra;
+    const long n = grid_steps(s, &extra);
+    if (k == 0) return s->t0;
+    if (k > n || (k == n && !extra)) return s->tend;
+    return s->t0 + (double)k * s->dt;
+}
+
+int scn_grid_digits(const scn_scenario *s)
+{
+    const long rows = scn_grid_rows(s);
+    double gap = s->dt;
+    if (rows >= 2) gap = fmin(gap, scn_grid_time(s, rows - 1) - scn_grid_time(s, rows - 2));
+    if (rows >= 2) gap = fmin(gap, scn_grid_time(s, 1) - scn_grid_time(s, 0));
+    /* %.Ng prints |t| < 10^(E+1) to a unit of 10^(E-N+1): one tenth of the
+     * smallest gap at most. */
+    const double big = fmax(fabs(s->t0), fabs(s->tend));
+    const int need = (int)floor(log10(big)) - (int)floor(log10(gap)) + 2;
+    return need > s->precision ? (need < 17 ? need : 17) : s->precision;
 }

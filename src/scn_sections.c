@@ -604,6 +604,20 @@ cfii_status scn_read_time(rd *r, yaml_node_t *n)
     if (vals[2] && (rc = scn_get_num(r, vals[2], "time.step", &s->dt))) return rc;
     if ((rc = check_pos(r, vals[2] ? vals[2] : n, "time.step", s->dt))) return rc;
     s->settle = s->t0 + 0.5 * (s->tend - s->t0);
+    /* Consecutive output times must be distinct doubles, and tell apart in
+     * the CSV: a step below the resolution of t there is refused. */
+    const double big = fmax(fabs(s->t0), fabs(s->tend)), res = SCN_TIME_RES * big;
+    if (s->dt < res)
+        return scn_err(r, vals[2] ? vals[2] : vals[1],
+                       "time.step (%g) is below the resolution of t near %g: output times "
+                       "there differ in their first 12 significant digits only with a step of "
+                       "%g or more",
+                       s->dt, big, res);
+    if (s->tend - s->t0 < res)
+        return scn_err(r, vals[1],
+                       "time.end - time.start (%g) is below the resolution of t near %g: the "
+                       "run must span %g or more",
+                       s->tend - s->t0, big, res);
     if ((s->tend - s->t0) / s->dt > 1e8)
         return scn_err(r, vals[2] ? vals[2] : n, "time.step %g gives more than 1e8 output rows",
                        s->dt);

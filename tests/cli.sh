@@ -367,4 +367,36 @@ d = json.load(open(sys.argv[1]))
 assert d['status'] == 'interrupted' and 0 < d['t_reached'] < d['t_end'], d['status']" "$dir/long.json" &&
     [ ! -e "$dir/long.csv" ] && [ ! -e "$dir/long.json.partial" ] && ok || bad "interrupted run's summary"
 
+# Every time grid gives strictly increasing t and its row count: negative
+# times (the end was once doubled), a start of 1e9 with the default step
+# (t is printed with the digits that tell its rows apart, 13 there), an end
+# off the grid (its own row); a step below the resolution of t there is
+# refused at its line.
+grid_rows() {
+    local want=$1
+    shift
+    "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/grid.csv" --set 'expect=[]' "$@" 2>"$dir/err"
+    local rc=$?
+    python3 - "$dir/grid.csv" "$want" <<'PY' && [ "$rc" = 0 ] && ok || bad "grid $*: exit $rc: $(cat "$dir/err")"
+import csv, sys
+t = [float(r[0]) for r in list(csv.reader(open(sys.argv[1])))[1:]]
+assert len(t) == int(sys.argv[2]), (len(t), t[-3:])
+assert all(a < b for a, b in zip(t, t[1:])), [(a, b) for a, b in zip(t, t[1:]) if a >= b][:3]
+PY
+}
+grid_rows 101 --set time.start=-2 --set time.end=-1
+grid_rows 11 --set time.start=-0.3 --set time.end=-0.2
+grid_rows 102 --set time.start=-2 --set time.end=-0.995
+grid_rows 101 --set time.start=1e9 --set time.end=1000000001
+grid_rows 102 --set time.start=1e9 --set time.end=1000000001.005
+grid_rows 3 --set time.start=-1e9 --set time.end=-999999999.98
+expect 3 "a step below the resolution of t" "$cfii" check "$src/scenarios/example1.yaml" \
+    --set time.start=1e15 --set time.end=1000000000000001
+grep -q "example1.yaml:[0-9]*:[0-9]*: time.step (0.01) is below the resolution of t near 1e+15" "$dir/err" && ok ||
+    bad "step below the resolution: $(cat "$dir/err")"
+expect 3 "a span below the resolution of t" "$cfii" check "$src/scenarios/example1.yaml" \
+    --set time.start=1e9 --set time.end=1000000000.0001
+grep -q -- "--set time.end=1000000000.0001: time.end - time.start (.*) is below the resolution of t near 1e+09" "$dir/err" && ok ||
+    bad "span below the resolution: $(cat "$dir/err")"
+
 finish

@@ -201,6 +201,23 @@ cfii_status scn_load_buffer(const char *name, const unsigned char *data, size_t 
 void scn_free(scn_scenario *s);
 void scn_sweep_clear(scn_sweep *w);
 
+/* The smallest output step and span at times of magnitude T: SCN_TIME_RES
+ * T, about 4500 times the resolution of a double there, so that consecutive
+ * output times are distinct and differ in their first 12 significant
+ * digits. A scenario with a smaller time.step (or time.end - time.start) is
+ * refused. */
+#define SCN_TIME_RES 1e-12
+
+/* The output times, strictly increasing: row k = 0 .. scn_grid_rows(s) - 1
+ * at t0 + k dt, the last of those moved onto tend when it lies within
+ * 1e-9 dt (or SCN_TIME_RES |t|) of it, else tend added as a row of its own. */
+long scn_grid_rows(const scn_scenario *s);
+double scn_grid_time(const scn_scenario *s, long k);
+
+/* The significant digits the CSV writes t with: s->precision, or more (at
+ * most 17) where consecutive output times need them to differ. */
+int scn_grid_digits(const scn_scenario *s);
+
 /* Writes "file:line:col" or "--set PATH=VALUE" for loc into buf. */
 void scn_where(const scn_scenario *s, scn_loc loc, char *buf, size_t size);
 
