@@ -133,7 +133,49 @@ cfii_status sw_parse_random(const char *arg, int log, scn_axis *out, cfii_msg *m
     return CFII_OK;
 }
 
-/* Reads a list file: one run per non-empty line, PATH=VALUE words; '#' starts a comment line. */
+/* One line of a list file (lineno, NUL-terminated, without its line end):
+ * skipped when empty or a comment, else checked and kept. */
+static cfii_status list_line(sw_def *d, const char *path, size_t lineno, char *p, size_t *alloc,
+                             cfii_msg *msg)
+{
+    while (isspace((unsigned char)*p))
+        p++;
+    if (!*p || *p == '#') return CFII_OK;
+    /* Every word must be PATH=VALUE. */
+    for (char *w = p; *w;) {
+        const size_t len = strcspn(w, " \t");
+        char *word = strndup(w, len);
+        if (!word) return CFII_ENOMEM;
+        char **parts = NULL, *value = NULL;
+        size_t np = 0;
+        cfii_status rc = scn_parse_set(word, &parts, &np, &value, msg);
+        scn_free_parts(parts, np);
+        free(value);
+        if (rc) {
+            free(word);
+            cfii_msg_prefix(msg, "%s:%zu: ", path, lineno);
+            return rc == CFII_ENOMEM ? rc : CFII_ESCENARIO;
+        }
+        free(word);
+        w += len;
+        while (*w == ' ' || *w == '\t')
+            w++;
+    }
+    if (d->nlines == *alloc) {
+        const size_t na = *alloc ? 2 * *alloc : 64;
+        char **nl = realloc(d->lines, na * sizeof *nl);
+        if (!nl) return CFII_ENOMEM;
+        d->lines = nl;
+        *alloc = na;
+    }
+    if (!(d->lines[d->nlines] = cfii_strdup(p))) return CFII_ENOMEM;
+    d->nlines++;
+    return CFII_OK;
+}
+
+/* Reads a list file: one run per non-empty line, PATH=VALUE words; '#'
+ * starts a comment line. Lines end in LF, CRLF or CR alone; a NUL byte is
+ * refused at its line (the list is not text). */
 static cfii_status read_list(sw_def *d, const char *path, cfii_msg *msg)
 {
     FILE *f = fopen(path, "r");
@@ -142,46 +184,28 @@ static cfii_status read_list(sw_def *d, const char *path, cfii_msg *msg)
         return CFII_EIO;
     }
     cfii_status rc = CFII_OK;
-    char *line = NULL;
+    char *buf = NULL;
     size_t cap = 0, lineno = 0, alloc = 0;
-    while (!rc && getline(&line, &cap, f) >= 0) {
-        lineno++;
-        line[strcspn(line, "\r\n")] = 0;
-        char *p = line;
-        while (isspace((unsigned char)*p))
-            p++;
-        if (!*p || *p == '#') continue;
-        /* Every word must be PATH=VALUE. */
-        for (char *w = p; *w && !rc;) {
-            size_t len = strcspn(w, " \t");
-            char tmp[4096];
-            snprintf(tmp, sizeof tmp, "%.*s", (int)len, w);
-            char **parts = NULL, *value = NULL;
-            size_t np = 0;
-            if ((rc = scn_parse_set(tmp, &parts, &np, &value, msg))) {
-                cfii_msg_prefix(msg, "%s:%zu: ", path, lineno);
-                rc = CFII_ESCENARIO;
-            }
-            scn_free_parts(parts, np);
-            free(value);
-            w += len;
-            while (*w == ' ' || *w == '\t')
-                w++;
-        }
-        if (rc) break;
-        if (d->nlines == alloc) {
-            alloc = alloc ? 2 * alloc : 64;
-            char **nl = realloc(d->lines, alloc * sizeof *nl);
-            if (!nl) {
-                rc = CFII_ENOMEM;
+    ssize_t got;
+    /* getline splits at LF; each piece is split again at every CR (the CR
+     * of a CRLF ends the piece). */
+    while (!rc && (got = getline(&buf, &cap, f)) > 0) {
+        char *p = buf, *end = buf + got;
+        if (end[-1] == '\n') *--end = 0;
+        for (;;) {
+            char *cr = memchr(p, '\r', (size_t)(end - p)), *e = cr ? cr : end;
+            lineno++;
+            if (memchr(p, 0, (size_t)(e - p))) {
+                cfii_msgf(msg, "%s:%zu: a NUL byte: a list is text, one run per line", path,
+                          lineno);
+                rc = CFII_EUSAGE;
                 break;
             }
-            d->lines = nl;
+            *e = 0;
+            if ((rc = list_line(d, path, lineno, p, &alloc, msg))) break;
+            if (!cr || cr + 1 == end) break;
+            p = cr + 1;
         }
-        if (!(d->lines[d->nlines] = cfii_strdup(p)))
-            rc = CFII_ENOMEM;
-        else
-            d->nlines++;
     }
     if (!rc && ferror(f)) {
         cfii_msgf(msg, "%s: cannot read the list: %s", path, strerror(errno));
@@ -191,7 +215,7 @@ static cfii_status read_list(sw_def *d, const char *path, cfii_msg *msg)
         cfii_msgf(msg, "%s: the list has no runs", path);
         rc = CFII_ESCENARIO;
     }
-    free(line);
+    free(buf);
     fclose(f);
     return rc;
 }

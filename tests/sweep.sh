@@ -290,6 +290,33 @@ head -n 1 "$dir/section/summary.csv" | grep -q '^run,controller.defaults.k,contr
 [ "$(wc -l <"$dir/section/summary.csv")" = 9 ] && ok || bad "section rows: $(wc -l <"$dir/section/summary.csv")"
 "$cfii" run "$dir/withsweep.yaml" -o "$dir/ws.csv" -q --set time.end=1 2>/dev/null && ok || bad "cfii run ignores the sweep section"
 
+# --list files: LF, CRLF and CR-only line ends all split lines (CR-only
+# was one line, cut at its first CR); a NUL byte is refused at its line
+# (it silently cut the rest of that line).
+list_runs() {
+    local name=$1 want=$2
+    "$cfii" sweep "$scn" -d "$dir/list-$name" --list "$dir/$name.txt" --set time.end=0.1 -q 2>"$dir/err"
+    local rc=$?
+    python3 - "$dir/list-$name/summary.csv" "$want" <<'PY' && [ "$rc" = 0 ] && ok || bad "list $name: exit $rc: $(cat "$dir/err")"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1], newline="")))
+assert [r["list"] for r in rows] == sys.argv[2].split("|"), [r["list"] for r in rows]
+assert all(r["status"] == "ok" for r in rows), rows
+PY
+}
+printf 'controller.defaults.k=4\rcontroller.defaults.k=6 controller.defaults.eps=2\r' >"$dir/cr.txt"
+list_runs cr "controller.defaults.k=4|controller.defaults.k=6 controller.defaults.eps=2"
+printf '# a comment\r\ncontroller.defaults.k=4\r\n\r\ncontroller.defaults.k=6\r\n' >"$dir/crlf.txt"
+list_runs crlf "controller.defaults.k=4|controller.defaults.k=6"
+printf 'controller.defaults.k=4\rcontroller.defaults.k=5\r\ncontroller.defaults.k=6' >"$dir/mixed.txt"
+list_runs mixed "controller.defaults.k=4|controller.defaults.k=5|controller.defaults.k=6"
+printf 'controller.defaults.k=4\ncontroller.defaults.k=5\0controller.defaults.eps=2\n' >"$dir/nul.txt"
+expect 2 "a NUL byte in a list" "$cfii" sweep "$scn" -d "$dir/list-nul" --list "$dir/nul.txt" --set time.end=0.1 -q
+grep -q "^cfii: $dir/nul.txt:2: a NUL byte" "$dir/err" && [ ! -e "$dir/list-nul" ] && ok || bad "NUL in a list: $(cat "$dir/err")"
+printf 'controller.defaults.k=4\rcontroller.defaults.k=5\0x\r' >"$dir/nulcr.txt"
+expect 2 "a NUL byte in a CR-only list" "$cfii" sweep "$scn" -d "$dir/list-nulcr" --list "$dir/nulcr.txt" --set time.end=0.1 -q
+grep -q "^cfii: $dir/nulcr.txt:2: a NUL byte" "$dir/err" && [ ! -e "$dir/list-nulcr" ] && ok || bad "NUL in a CR-only list: $(cat "$dir/err")"
+
 # Usage errors.
 "$cfii" sweep "$scn" --grid controller.defaults.k=1,2 2>/dev/null; [ $? = 2 ] && ok || bad "no -d"
 "$cfii" sweep "$scn" -d "$dir/u" 2>/dev/null; [ $? = 2 ] && ok || bad "no axes"
