@@ -133,15 +133,29 @@ cfii_status sw_parse_random(const char *arg, int log, scn_axis *out, cfii_msg *m
     return CFII_OK;
 }
 
+/* The axis of d that would replace word's value (PATH=VALUE): one of the
+ * same path, or of a path that holds it; NULL when none. */
+static const scn_axis *axis_over(const sw_def *d, const char *word)
+{
+    const size_t n = strcspn(word, "=");
+    for (size_t i = 0; i < d->naxes; i++) {
+        const size_t m = strlen(d->axes[i].path);
+        if (m <= n && !strncmp(word, d->axes[i].path, m) && (m == n || word[m] == '.'))
+            return &d->axes[i];
+    }
+    return NULL;
+}
+
 /* One line of a list file (lineno, NUL-terminated, without its line end):
- * skipped when empty or a comment, else checked and kept. */
-static cfii_status list_line(sw_def *d, const char *path, size_t lineno, char *p, size_t *alloc,
-                             cfii_msg *msg)
+ * skipped when empty or a comment, else checked and kept. The axes' paths
+ * from the command line are cli; the others are the scenario's. */
+static cfii_status list_line(sw_def *d, const char *path, size_t lineno, char *p,
+                             const scn_axis *cli, size_t ncli, size_t *alloc, cfii_msg *msg)
 {
     while (isspace((unsigned char)*p))
         p++;
     if (!*p || *p == '#') return CFII_OK;
-    /* Every word must be PATH=VALUE. */
+    /* Every word must be PATH=VALUE, on a path no axis sweeps. */
     for (char *w = p; *w;) {
         const size_t len = strcspn(w, " \t");
         char *word = strndup(w, len);
@@ -155,6 +169,28 @@ static cfii_status list_line(sw_def *d, const char *path, size_t lineno, char *p
             free(word);
             cfii_msg_prefix(msg, "%s:%zu: ", path, lineno);
             return rc == CFII_ENOMEM ? rc : CFII_ESCENARIO;
+        }
+        const scn_axis *a = axis_over(d, word);
+        if (a) {
+            int from_cli = 0;
+            for (size_t i = 0; i < ncli && !from_cli; i++)
+                from_cli = !strcmp(cli[i].path, a->path);
+            char by[64];
+            snprintf(by, sizeof by, "%s%s", from_cli ? "--" : "the scenario's sweep.",
+                     a->random ? "random" : "grid");
+            const size_t n = strcspn(word, "=");
+            if (n == strlen(a->path))
+                cfii_msgf(msg,
+                          "%s:%zu: %.*s is set by the list and swept by %s, whose values would "
+                          "replace the list's; sweep it in one of them",
+                          path, lineno, (int)n, word, by);
+            else
+                cfii_msgf(msg,
+                          "%s:%zu: %.*s is set by the list and lies in %s, swept by %s, whose "
+                          "values would replace the list's; sweep it in one of them",
+                          path, lineno, (int)n, word, a->path, by);
+            free(word);
+            return CFII_EUSAGE;
         }
         free(word);
         w += len;
@@ -176,7 +212,8 @@ static cfii_status list_line(sw_def *d, const char *path, size_t lineno, char *p
 /* Reads a list file: one run per non-empty line, PATH=VALUE words; '#'
  * starts a comment line. Lines end in LF, CRLF or CR alone; a NUL byte is
  * refused at its line (the list is not text). */
-static cfii_status read_list(sw_def *d, const char *path, cfii_msg *msg)
+static cfii_status read_list(sw_def *d, const char *path, const scn_axis *cli, size_t ncli,
+                             cfii_msg *msg)
 {
     FILE *f = fopen(path, "r");
     if (!f) {
@@ -202,7 +239,7 @@ static cfii_status read_list(sw_def *d, const char *path, cfii_msg *msg)
                 break;
             }
             *e = 0;
-            if ((rc = list_line(d, path, lineno, p, &alloc, msg))) break;
+            if ((rc = list_line(d, path, lineno, p, cli, ncli, &alloc, msg))) break;
             if (!cr || cr + 1 == end) break;
             p = cr + 1;
         }
@@ -338,7 +375,7 @@ cfii_status sw_build(const scn_scenario *s, char *const *base, size_t nbase, con
     else if (w->list)
         listpath = relative_to(s->path, w->list);
     if ((list || w->list) && !listpath) goto out;
-    if (listpath && (rc = read_list(d, listpath, msg))) goto out;
+    if (listpath && (rc = read_list(d, listpath, cli, ncli, msg))) goto out;
     d->samples = samples > 0 ? samples : w->samples;
     d->seed = seed_given ? seed : w->seed;
     rc = CFII_EUSAGE;

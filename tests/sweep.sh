@@ -317,6 +317,36 @@ printf 'controller.defaults.k=4\rcontroller.defaults.k=5\0x\r' >"$dir/nulcr.txt"
 expect 2 "a NUL byte in a CR-only list" "$cfii" sweep "$scn" -d "$dir/list-nulcr" --list "$dir/nulcr.txt" --set time.end=0.1 -q
 grep -q "^cfii: $dir/nulcr.txt:2: a NUL byte" "$dir/err" && [ ! -e "$dir/list-nulcr" ] && ok || bad "NUL in a CR-only list: $(cat "$dir/err")"
 
+# A path both in a --list and on a grid or random axis (the command
+# line's or the scenario's sweep section): the axis would replace the
+# list's values, so it is refused at the list's line, nothing run.
+printf 'controller.defaults.eps=2\ncontroller.defaults.k=6\n' >"$dir/klist.txt"
+clashes=0
+list_clash() {
+    local want=$1 scenario=$2
+    shift 2
+    clashes=$((clashes + 1))
+    "$cfii" sweep "$scenario" -d "$dir/list-clash$clashes" "$@" --set time.end=0.1 -q 2>"$dir/err"
+    local rc=$?
+    [ "$rc" = 2 ] && grep -q -- "$want" "$dir/err" && grep -q "Try 'cfii --help'" "$dir/err" &&
+        [ ! -e "$dir/list-clash$clashes" ] && ok || bad "list clash $*: exit $rc: $(cat "$dir/err")"
+}
+list_clash "klist.txt:2: controller.defaults.k is set by the list and swept by --grid, whose values would replace the list's" \
+    "$scn" --list "$dir/klist.txt" --grid controller.defaults.k=4,5
+list_clash "klist.txt:1: controller.defaults.eps is set by the list and swept by --random" \
+    "$scn" --list "$dir/klist.txt" --random controller.defaults.eps=1.5:2.5 --samples 2
+{ cat "$scn"; printf 'sweep:\n  grid:\n    controller.defaults.k: [4, 5]\n'; } >"$dir/ksweep.yaml"
+list_clash "klist.txt:2: controller.defaults.k is set by the list and swept by the scenario's sweep.grid" \
+    "$dir/ksweep.yaml" --list "$dir/klist.txt"
+printf 'controller.defaults.c.0=3\n' >"$dir/clist.txt"
+list_clash "clist.txt:1: controller.defaults.c.0 is set by the list and lies in controller.defaults.c, swept by --grid" \
+    "$scn" --set 'controller.defaults.c=[5,5,5]' --list "$dir/clist.txt" --grid controller.defaults.c=4,5
+{ cat "$scn"; printf 'sweep:\n  list: klist.txt\n'; } >"$dir/lsweep.yaml"
+list_clash "klist.txt:1: controller.defaults.eps is set by the list and swept by --grid" \
+    "$dir/lsweep.yaml" --grid controller.defaults.eps=1.5,2
+"$cfii" sweep "$scn" -d "$dir/list-other" --set 'controller.defaults.c=[5,5,5]' --list "$dir/clist.txt" --grid controller.defaults.k=4,5 --set time.end=0.1 -q 2>/dev/null &&
+    [ "$(wc -l <"$dir/list-other/summary.csv")" = 3 ] && ok || bad "a list and a grid on other paths"
+
 # Usage errors.
 "$cfii" sweep "$scn" --grid controller.defaults.k=1,2 2>/dev/null; [ $? = 2 ] && ok || bad "no -d"
 "$cfii" sweep "$scn" -d "$dir/u" 2>/dev/null; [ $? = 2 ] && ok || bad "no axes"
