@@ -7,6 +7,7 @@
 
 #include <errno.h>
 #include <getopt.h>
+#include <limits.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -253,17 +254,32 @@ static int add_set(char **sets, size_t *n, char *arg)
     return 0;
 }
 
-/* SLURM's variable name as a whole number into *v; 0 when it is unset or
- * empty (*v untouched), 1 when read, -1 when it is not a number. */
+/* s as a whole number from lo to hi into *v: decimal digits only (no sign,
+ * space or anything else, and not empty), range-checked as read, before
+ * any narrowing; 0 when it is not one. */
+static int parse_whole(const char *s, unsigned long long lo, unsigned long long hi,
+                       unsigned long long *v)
+{
+    if (!*s) return 0;
+    for (const char *p = s; *p; p++)
+        if (*p < '0' || *p > '9') return 0;
+    errno = 0;
+    const unsigned long long x = strtoull(s, NULL, 10);
+    if (errno || x < lo || x > hi) return 0;
+    *v = x;
+    return 1;
+}
+
+/* SLURM's variable name as a whole number (0 to INT_MAX) into *v; 0 when
+ * it is unset or empty (*v untouched), 1 when read, -1 when it is not such
+ * a number. */
 static int slurm_long(const char *name, long *v)
 {
     const char *s = getenv(name);
     if (!s || !*s) return 0;
-    char *end;
-    errno = 0;
-    const long x = strtol(s, &end, 10);
-    if (*end || errno) return -1;
-    *v = x;
+    unsigned long long x;
+    if (!parse_whole(s, 0, INT_MAX, &x)) return -1;
+    *v = (long)x;
     return 1;
 }
 
@@ -281,7 +297,8 @@ static int slurm_shard(int *shard, int *nshard, cfii_msg *why)
     int got[5];
     for (int k = 0; k < 5; k++)
         if ((got[k] = slurm_long(names[k], &v[k])) < 0) {
-            cfii_msgf(why, "%s=%s is not a whole number", names[k], getenv(names[k]));
+            cfii_msgf(why, "%s=%s is not a whole number from 0 to %d", names[k], getenv(names[k]),
+                      INT_MAX);
             return -1;
         }
     if (!got[0]) return 0;
@@ -296,6 +313,11 @@ static int slurm_shard(int *shard, int *nshard, cfii_msg *why)
                   "SLURM_ARRAY_TASK_ID=%ld, but neither SLURM_ARRAY_TASK_COUNT nor "
                   "SLURM_ARRAY_TASK_MAX says how many tasks there are",
                   id);
+        return -1;
+    }
+    if (n > SW_MAX_SHARDS) {
+        cfii_msgf(why, "the array's %ld tasks are more shares than --shard takes (%d)", n,
+                  SW_MAX_SHARDS);
         return -1;
     }
     if (got[2] && v[2] - lo != (n - 1) * step) {
@@ -346,7 +368,7 @@ static int cmd_sweep(int ac, char **av)
     optind = 1;
     opterr = 0;
     while (rc < 0 && (c = getopt_long(ac, av, ":d:j:S:q", lo, NULL)) != -1) {
-        char *end;
+        unsigned long long x;
         switch (c) {
         case 'd':
             dir = optarg;
@@ -387,22 +409,23 @@ static int cmd_sweep(int ac, char **av)
             }
             break;
         case 'n':
-            samples = strtol(optarg, &end, 10);
-            if (*end || samples < 1)
-                rc = usage_error("--samples %s: expected a whole number >= 1", optarg);
+            if (parse_whole(optarg, 1, SW_MAX_RUNS, &x))
+                samples = (long)x;
+            else
+                rc = usage_error("--samples %s: expected a whole number from 1 to " SW_MAX_RUNS_S,
+                                 optarg);
             break;
         case 'e':
-            errno = 0;
-            seed = strtoull(optarg, &end, 10);
             seed_given = 1;
-            if (*end || !*optarg || *optarg == '-' || errno == ERANGE)
+            if (!parse_whole(optarg, 0, ULLONG_MAX, &seed))
                 rc = usage_error("--seed %s: expected a whole number from 0 to "
                                  "18446744073709551615",
                                  optarg);
             break;
         case 'j':
-            bo.jobs = (int)strtol(optarg, &end, 10);
-            if (*end || bo.jobs < 1 || bo.jobs > 4096)
+            if (parse_whole(optarg, 1, 4096, &x))
+                bo.jobs = (int)x;
+            else
                 rc = usage_error("--jobs %s: expected 1 to 4096", optarg);
             break;
         case 'h':

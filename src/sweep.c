@@ -15,8 +15,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define MAX_RUNS 100000000UL
-
 static void axis_clear(scn_axis *a)
 {
     free(a->path);
@@ -97,7 +95,7 @@ out:
 static int parse_double(const char *s, size_t len, double *out)
 {
     char buf[64], *end;
-    if (!len || len >= sizeof buf) return 0;
+    if (!len || len >= sizeof buf || isspace((unsigned char)*s)) return 0;
     memcpy(buf, s, len);
     buf[len] = 0;
     errno = 0;
@@ -400,8 +398,8 @@ cfii_status sw_build(const scn_scenario *s, char *const *base, size_t nbase, con
         total *= (double)d->axes[i].nvalues;
     }
     total *= (double)d->samples;
-    if (total > (double)MAX_RUNS) {
-        cfii_msgf(msg, "the sweep has %.3g runs; at most %lu are allowed", total, MAX_RUNS);
+    if (total > (double)SW_MAX_RUNS) {
+        cfii_msgf(msg, "the sweep has %.3g runs; at most %lu are allowed", total, SW_MAX_RUNS);
         goto out;
     }
     d->nruns = (size_t)total;
@@ -564,13 +562,27 @@ int sw_in_shard(size_t k, int i, int n)
     return n <= 1 || (int)(k % (size_t)n) == i - 1;
 }
 
+/* The len digits at s as a number up to max; -1 when they are not (none,
+ * or anything but a digit, or more than max). */
+static long digits(const char *s, size_t len, long max)
+{
+    long v = 0;
+    if (!len) return -1;
+    for (size_t k = 0; k < len; k++) {
+        if (s[k] < '0' || s[k] > '9') return -1;
+        v = 10 * v + (s[k] - '0');
+        if (v > max) return -1;
+    }
+    return v;
+}
+
 cfii_status sw_parse_shard(const char *arg, int *i, int *n, cfii_msg *msg)
 {
-    char *end;
-    long a = strtol(arg, &end, 10), b = 0;
-    if (*end == '/') b = strtol(end + 1, &end, 10);
-    if (*end || a < 1 || b < 1 || a > b || b > 1000000) {
-        cfii_msgf(msg, "--shard %s: expected I/N with 1 <= I <= N", arg);
+    const char *slash = strchr(arg, '/');
+    const long a = slash ? digits(arg, (size_t)(slash - arg), SW_MAX_SHARDS) : -1;
+    const long b = slash ? digits(slash + 1, strlen(slash + 1), SW_MAX_SHARDS) : -1;
+    if (a < 1 || b < 1 || a > b) {
+        cfii_msgf(msg, "--shard %s: expected I/N with 1 <= I <= N <= %d", arg, SW_MAX_SHARDS);
         return CFII_EUSAGE;
     }
     *i = (int)a;

@@ -193,6 +193,37 @@ sweep_refused "controller.defaults.k is swept twice" -d "$dir/never" \
     --grid controller.defaults.k=4,5 --grid controller.defaults.k=6
 "$cfii" sweep "$scn" -d "$dir/maxseed" --random plant.states.x11.init=0.5:1.5 \
     --samples 2 --seed 18446744073709551615 --set time.end=0.1 -q 2>/dev/null && ok || bad "the largest seed"
+# Every numeric option is range-checked in the type it is read into, and
+# is decimal digits only: no empty value, no space or sign before it, no
+# wrap (--jobs 4294967297 was 1 job, --seed ' -5' a seed of 2^64 - 5,
+# SLURM_ARRAY_TASK_COUNT=4294967297 one share).
+never=(-d "$dir/never-num" --grid controller.defaults.k=4,5)
+rnd=(-d "$dir/never-num" --random plant.states.x11.init=0.5:1.5)
+for v in 4294967297 4097 0 -1 "" " 2" +2 2x 18446744073709551617; do
+    sweep_refused "--jobs $v: expected 1 to 4096" "${never[@]}" --jobs "$v"
+done
+for v in 9223372036854775808 18446744073709551617 100000001 0 -2 "" " 2" +2 2.5; do
+    sweep_refused "--samples $v: expected a whole number from 1 to 100000000" "${rnd[@]}" --samples "$v"
+done
+for v in " 5" +5 " -5" -1 "" 5x; do
+    sweep_refused "--seed $v: expected a whole number from 0 to 18446744073709551615" "${rnd[@]}" --samples 2 --seed "$v"
+done
+for v in " 1/2" +1/2 "1/ 2" 1/+2 1/4294967297 4294967297/4294967298 1/1000001 "" /2 1/ 1 1/2x 0/2 3/2 -1/2; do
+    sweep_refused "--shard $v: expected I/N with 1 <= I <= N <= 1000000" "${never[@]}" --shard "$v"
+done
+for v in " 0.5:1.5" "0.5: 1.5" "0.5:1.5 " "+0.5: 1.5:log"; do
+    sweep_refused "--random plant.states.x11.init=$v: expected" -d "$dir/never-num" --random "plant.states.x11.init=$v" --samples 2
+done
+slurm_refused "SLURM_ARRAY_TASK_COUNT=4294967297 is not a whole number from 0 to 2147483647" \
+    SLURM_ARRAY_TASK_ID=0 SLURM_ARRAY_TASK_MIN=0 SLURM_ARRAY_TASK_COUNT=4294967297
+slurm_refused "SLURM_ARRAY_TASK_MAX=4294967296 is not a whole number from 0 to 2147483647" \
+    SLURM_ARRAY_TASK_ID=0 SLURM_ARRAY_TASK_MIN=0 SLURM_ARRAY_TASK_MAX=4294967296
+slurm_refused "the array's 1000001 tasks are more shares than --shard takes (1000000)" \
+    SLURM_ARRAY_TASK_ID=0 SLURM_ARRAY_TASK_MIN=0 SLURM_ARRAY_TASK_COUNT=1000001
+slurm_refused "SLURM_ARRAY_TASK_ID=-1 is not a whole number" SLURM_ARRAY_TASK_ID=-1 SLURM_ARRAY_TASK_COUNT=2
+slurm_refused "SLURM_ARRAY_TASK_ID= 1 is not a whole number" "SLURM_ARRAY_TASK_ID= 1" SLURM_ARRAY_TASK_COUNT=2
+"$cfii" sweep "$scn" -d "$dir/num-ok" --random plant.states.x11.init=-0.5:1.5e0 --samples 2 --seed 0 \
+    --jobs 4096 --shard 2/2 --set time.end=0.1 -q 2>/dev/null && ok || bad "numeric options at their limits"
 
 # SIGTERM to the whole process group (a terminal's Ctrl-C, scancel,
 # timeout): the runs it ends are unfinished, not crashed, and a resume

@@ -18,6 +18,11 @@
 #include "cfii/error.h"
 #include "cfii/scenario.h"
 
+/* The most runs a sweep may have, and shares a sweep may be split into. */
+#define SW_MAX_RUNS 100000000UL
+#define SW_MAX_RUNS_S "100000000"
+#define SW_MAX_SHARDS 1000000
+
 typedef struct sw_def {
     char *scenario;
     char sha256[65]; /* of the scenario file */
@@ -66,7 +71,7 @@ void sw_run_id(const sw_def *d, size_t k, char *buf, size_t size);
 /* Run k belongs to shard i of n (1-based i). */
 int sw_in_shard(size_t k, int i, int n);
 
-/* Parses "I/N" (1 <= I <= N). */
+/* Parses "I/N" (1 <= I <= N <= SW_MAX_SHARDS, decimal digits only). */
 cfii_status sw_parse_shard(const char *arg, int *i, int *n, cfii_msg *msg);
 
 #endif
