@@ -75,6 +75,16 @@ static void print_version(void)
     printf("cfii %s (SUNDIALS %s)\n", CFII_VERSION, integ_sundials_version());
 }
 
+/* rc, or CFII_EIO with the error when what was printed on standard output
+ * could not all be written (a full disk, a closed descriptor). */
+static int stdout_status(int rc)
+{
+    errno = 0;
+    if (!fflush(stdout) && !ferror(stdout)) return rc;
+    fprintf(stderr, "cfii: cannot write standard output: %s\n", strerror(errno ? errno : EIO));
+    return CFII_EIO;
+}
+
 static int usage_error(const char *fmt, const char *arg)
 {
     fprintf(stderr, "cfii: ");
@@ -179,7 +189,7 @@ static int cmd_check(const opts *o)
     free(idx);
     cl_free(m);
     scn_free(s);
-    return (int)rc;
+    return stdout_status((int)rc);
 }
 
 static int cmd_run(const opts *o)
@@ -564,11 +574,11 @@ int cli_main(int argc, char **argv)
     if (argc < 2) return usage_error("%s", "no command given");
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
         fputs(usage_text, stdout);
-        return 0;
+        return stdout_status(0);
     }
     if (!strcmp(argv[1], "--version") || !strcmp(argv[1], "-V")) {
         print_version();
-        return 0;
+        return stdout_status(0);
     }
     o.cmd = argv[1];
     if (!strcmp(o.cmd, "sweep")) return cmd_sweep(argc - 1, argv + 1);
@@ -620,11 +630,11 @@ int cli_main(int argc, char **argv)
             break;
         case 'h':
             fputs(usage_text, stdout);
-            rc = 0;
+            rc = stdout_status(0);
             break;
         case 'V':
             print_version();
-            rc = 0;
+            rc = stdout_status(0);
             break;
         default:
             rc = option_error(c, av);

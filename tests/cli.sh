@@ -293,6 +293,20 @@ if [ -c /dev/full ]; then
     [ -c /dev/full ] && ok || bad "/dev/full replaced"
 fi
 
+# What cfii prints on standard output is checked as written: --version,
+# --help and check's "is valid" line into a full device exit 5 with the
+# error (they exited 0); check -q writes nothing and succeeds.
+if [ -c /dev/full ]; then
+    for args in --version --help -V "run -V" "run --help" "check $src/scenarios/example1.yaml"; do
+        # shellcheck disable=SC2086
+        "$cfii" $args >/dev/full 2>"$dir/err"
+        rc=$?
+        [ "$rc" = 5 ] && grep -q "^cfii: cannot write standard output: No space left on device$" "$dir/err" && ok ||
+            bad "cfii $args >/dev/full: exit $rc: $(cat "$dir/err")"
+    done
+    "$cfii" check -q "$src/scenarios/example1.yaml" >/dev/full 2>"$dir/err" && ok || bad "check -q >/dev/full: $(cat "$dir/err")"
+fi
+
 expect 4 "solver failure" "$cfii" run "$src/tests/data/blowup.yaml" -o "$dir/b.csv"
 [ -e "$dir/b.csv" ] && bad "final name used for a failed run" || ok
 [ -s "$dir/b.csv.partial" ] && ok || bad "partial CSV not kept"
