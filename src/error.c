@@ -1,7 +1,7 @@
 /*
- * error.c: status names, message formatting, the warning list, and where an
- * output file is written and given its final name (cfii_output_names,
- * cfii_output_commit).
+ * error.c: status names, message formatting, the warning list, UTF-8
+ * checks, and where an output file is written and given its final name
+ * (cfii_output_names, cfii_output_commit).
  */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include "cfii/error.h"
@@ -64,6 +64,38 @@ char *cfii_strdup(const char *s)
     char *d = malloc(n);
     if (d) memcpy(d, s, n);
     return d;
+}
+
+size_t cfii_utf8_len(const char *s)
+{
+    const unsigned char *p = (const unsigned char *)s;
+    size_t n;
+    unsigned char lo = 0x80, hi = 0xbf; /* the second byte's range */
+    if (p[0] < 0x80) return 1;
+    if (p[0] < 0xc2) return 0; /* a continuation byte, or an overlong 2-byte form */
+    if (p[0] < 0xe0)
+        n = 2;
+    else if (p[0] < 0xf0) {
+        n = 3;
+        if (p[0] == 0xe0) lo = 0xa0; /* overlong */
+        if (p[0] == 0xed) hi = 0x9f; /* surrogates */
+    } else if (p[0] < 0xf5) {
+        n = 4;
+        if (p[0] == 0xf0) lo = 0x90; /* overlong */
+        if (p[0] == 0xf4) hi = 0x8f; /* past U+10FFFF */
+    } else
+        return 0;
+    if (p[1] < lo || p[1] > hi) return 0;
+    for (size_t k = 2; k < n; k++)
+        if (p[k] < 0x80 || p[k] > 0xbf) return 0;
+    return n;
+}
+
+const char *cfii_utf8_bad(const char *s)
+{
+    for (size_t n; *s; s += n)
+        if (!(n = cfii_utf8_len(s))) return s;
+    return NULL;
 }
 
 char *cfii_join(const char *a, const char *sep, const char *b)

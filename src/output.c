@@ -538,18 +538,41 @@ cfii_status out_close(out_run *r, out_end how, cfii_msg *msg)
     return rc;
 }
 
-static void json_str(FILE *f, const char *s)
+/* Writes s as a JSON string, the bytes that start no UTF-8 sequence as
+ * U+FFFD (JSON is UTF-8; a file name need not be); 1 when there were any. */
+static int json_str(FILE *f, const char *s)
 {
+    int bad = 0;
     fputc('"', f);
-    for (const unsigned char *p = (const unsigned char *)s; p && *p; p++) {
-        if (*p == '"' || *p == '\\')
-            fprintf(f, "\\%c", *p);
-        else if (*p < 0x20)
-            fprintf(f, "\\u%04x", *p);
+    for (const char *p = s; p && *p;) {
+        const unsigned char c = (unsigned char)*p;
+        const size_t n = cfii_utf8_len(p);
+        if (!n) {
+            fputs("\\ufffd", f);
+            bad = 1;
+            p++;
+            continue;
+        }
+        if (c == '"' || c == '\\')
+            fprintf(f, "\\%c", c);
+        else if (c < 0x20)
+            fprintf(f, "\\u%04x", c);
         else
-            fputc(*p, f);
+            fwrite(p, 1, n, f);
+        p += n;
     }
     fputc('"', f);
+    return bad;
+}
+
+/* Adds field to the comma-separated list of the fields with bytes that are
+ * not UTF-8, once. */
+static void note_bad(char *list, size_t size, const char *field)
+{
+    const size_t len = strlen(list), n = strlen(field);
+    for (const char *p = list; (p = strstr(p, field)); p += n)
+        if ((p == list || p[-1] == ' ') && (p[n] == ',' || !p[n])) return;
+    snprintf(list + len, size - len, "%s%s", len ? ", " : "", field);
 }
 
 /* JSON has no NaN or infinity. */
@@ -561,11 +584,11 @@ static void json_num(FILE *f, double x)
         fputs("null", f);
 }
 
-/* Writes `<sep>"key": "text"`. */
-static void json_ks(FILE *f, const char *sep, const char *key, const char *text)
+/* Writes `<sep>"key": "text"`; 1 when text was not all UTF-8. */
+static int json_ks(FILE *f, const char *sep, const char *key, const char *text)
 {
     fprintf(f, "%s\"%s\": ", sep, key);
-    json_str(f, text);
+    return json_str(f, text);
 }
 
 /* Writes `<sep>"key": x`. */
@@ -610,19 +633,20 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
         free(final);
         return rc;
     }
-    json_ks(f, "{\n  ", "cfii_version", meta->version);
+    char nonutf8[256] = ""; /* the fields with bytes that are not UTF-8 */
+    if (json_ks(f, "{\n  ", "cfii_version", meta->version))
+        note_bad(nonutf8, sizeof nonutf8, "cfii_version");
     json_ks(f, ",\n  ", "sundials_version", integ_sundials_version());
-    json_ks(f, ",\n  ", "scenario", s->path);
+    if (json_ks(f, ",\n  ", "scenario", s->path)) note_bad(nonutf8, sizeof nonutf8, "scenario");
     fprintf(f, ",\n  \"scenario_sha256\": \"%s\",\n  \"overrides\": [", s->sha256);
     for (size_t i = 0; i < s->nsets; i++) {
         fputs(i ? ", " : "", f);
-        json_str(f, s->sets[i]);
+        if (json_str(f, s->sets[i])) note_bad(nonutf8, sizeof nonutf8, "overrides");
     }
     fprintf(f, "],\n  \"status\": ");
     json_str(f, meta->status);
-    if (meta->message) {
-        json_ks(f, ",\n  ", "message", meta->message);
-    }
+    if (meta->message && json_ks(f, ",\n  ", "message", meta->message))
+        note_bad(nonutf8, sizeof nonutf8, "message");
     json_kv(f, ",\n  ", "t_start", s->t0);
     json_kv(f, ",\n  ", "t_end", s->tend);
     json_kv(f, ",\n  ", "t_reached", out_t_reached(r));
@@ -634,7 +658,7 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
         out_submetrics mt;
         out_metrics(r, j, &mt);
         fprintf(f, "%s\n    ", j ? "," : "");
-        json_str(f, r->info[j].name);
+        if (json_str(f, r->info[j].name)) note_bad(nonutf8, sizeof nonutf8, "subsystems");
         json_kv(f, ": {", "max_abs_e", mt.max_e);
         json_kv(f, ", ", "max_abs_e_after_settle", mt.max_e_settle);
         json_kv(f, ", ", "iae", mt.iae);
@@ -649,7 +673,7 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
         const scn_expect *x = &s->expects[i];
         const bound *b = &r->bounds[i];
         fprintf(f, "%s\n    {\"signal\": ", i ? "," : "");
-        json_str(f, x->signal);
+        if (json_str(f, x->signal)) note_bad(nonutf8, sizeof nonutf8, "expect");
         json_kv(f, ", ", "after", x->after);
         json_kv(f, ", ", "before", x->before);
         json_kv(f, ", ", "max_abs", x->max_abs);
@@ -699,6 +723,10 @@ cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta
         free(final);
         return CFII_EIO;
     }
+    if (nonutf8[0] && meta->diag)
+        fprintf(meta->diag,
+                "cfii: warning: the summary's %s: bytes that are not UTF-8, written as U+FFFD\n",
+                nonutf8);
     free(tmp);
     free(partial);
     free(final);

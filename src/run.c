@@ -100,11 +100,12 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
     cfii_status rc_bound = rc ? CFII_OK : out_check_expect(r, o->diag, &bmsg);
     if (o->summary) {
         cfii_msg smsg;
-        out_meta meta = {rc ? cfii_status_str(rc) : cfii_status_str(rc_bound), out->wall_time,
-                         &out->stats, o->version,
-                         rc         ? out->msg.text
-                         : rc_bound ? bmsg.text
-                                    : NULL};
+        out_meta meta = {rc ? cfii_status_str(rc) : cfii_status_str(rc_bound),
+                         out->wall_time,
+                         &out->stats,
+                         o->version,
+                         rc ? out->msg.text : rc_bound ? bmsg.text : NULL,
+                         o->diag};
         cfii_status rs = out_summary(r, o->summary, &meta, &smsg);
         if (rs && !rc) {
             rc = rs;

@@ -196,6 +196,16 @@ cfii_status scn_apply_set(rd *r, int which, const char *arg)
     size_t np = 0;
     int *copies = NULL; /* ids of the nodes unshare copied, at most one per step */
     size_t ncopies = 0;
+    /* A scenario is UTF-8 text, as YAML is; so is an override (libyaml
+     * would refuse the node, as if out of memory). */
+    const char *bad = cfii_utf8_bad(arg);
+    if (bad) {
+        cfii_msgf(r->msg,
+                  "--set %s: not UTF-8 text (byte 0x%02x at byte %zu); a scenario and its "
+                  "overrides are UTF-8",
+                  arg, (unsigned char)*bad, (size_t)(bad - arg) + 1);
+        return CFII_ESCENARIO;
+    }
     cfii_status rc = scn_parse_set(arg, &parts, &np, &value, r->msg);
     if (rc) return rc == CFII_EUSAGE ? CFII_ESCENARIO : rc;
     rc = CFII_ENOMEM;

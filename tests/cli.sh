@@ -413,4 +413,44 @@ expect 3 "a span below the resolution of t" "$cfii" check "$src/scenarios/exampl
 grep -q -- "--set time.end=1000000000.0001: time.end - time.start (.*) is below the resolution of t near 1e+09" "$dir/err" && ok ||
     bad "span below the resolution: $(cat "$dir/err")"
 
+# The summary is UTF-8 whatever the scenario's name: bytes that are not
+# UTF-8 (a name's 0xff, 0xfe; here also in the failure's message) are
+# written as U+FFFD, with a warning naming the fields; valid UTF-8 passes
+# unchanged. A --set that is not UTF-8 is refused at the argument, as such
+# a file is (it was reported as out of memory).
+utf8_summary() {
+    python3 - "$@" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1], encoding="utf-8"))
+assert d["scenario"] == sys.argv[2], (d["scenario"], sys.argv[2])
+if len(sys.argv) > 3:
+    assert sys.argv[3] in d["message"], d["message"]
+    assert d["overrides"] == sys.argv[4:], d["overrides"]
+PY
+}
+cp "$src/scenarios/example1.yaml" "$dir/e$(printf '\377')1.yaml"
+expect 0 "a scenario name with a byte 0xff" "$cfii" run "$dir/e$(printf '\377')1.yaml" -q -o "$dir/u.csv" \
+    --summary "$dir/u.json" --set time.end=0.1
+utf8_summary "$dir/u.json" "$dir/e"$'\xef\xbf\xbd'"1.yaml" && ok || bad "summary of e\\xff1.yaml: $(head -c 300 "$dir/u.json")"
+grep -q "^cfii: warning: the summary's scenario: bytes that are not UTF-8, written as U+FFFD$" "$dir/err" && ok ||
+    bad "no warning for e\\xff1.yaml: $(cat "$dir/err")"
+cp "$src/tests/data/blowup.yaml" "$dir/b$(printf '\376\300\257')up.yaml"
+expect 4 "a failing scenario's name with bytes 0xfe 0xc0 0xaf" "$cfii" run "$dir/b$(printf '\376\300\257')up.yaml" -q \
+    -o "$dir/bu.csv" --summary "$dir/bu.json" --set 'description=café'
+utf8_summary "$dir/bu.json" "$dir/b"$'\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd'"up.yaml" \
+    "$dir/b"$'\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd'"up.yaml: " 'description=café' && ok ||
+    bad "summary of a failing b\\xfe\\xc0\\xafup.yaml: $(head -c 600 "$dir/bu.json")"
+grep -q "^cfii: warning: the summary's scenario, message: bytes that are not UTF-8, written as U+FFFD$" "$dir/err" && ok ||
+    bad "no warning for b\\xfe\\xc0\\xafup.yaml: $(cat "$dir/err")"
+cp "$src/scenarios/example1.yaml" "$dir/ü-€-😀.yaml"
+expect 0 "a scenario name in UTF-8" "$cfii" run "$dir/ü-€-😀.yaml" -q -o "$dir/v8.csv" --summary "$dir/v8.json" \
+    --set time.end=0.1
+utf8_summary "$dir/v8.json" "$dir/ü-€-😀.yaml" && ! grep -q "U+FFFD" "$dir/err" && ok ||
+    bad "a UTF-8 name changed: $(head -c 300 "$dir/v8.json") $(cat "$dir/err")"
+for v in $'description=caf\xe9' $'description=\xed\xa0\x80' $'name=\xf4\x90\x80\x80' $'descr\xffiption=x'; do
+    expect 3 "--set $v" "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/u8.csv" --summary "$dir/u8.json" \
+        --set time.end=0.1 --set "$v"
+    LC_ALL=C grep -q -- "^cfii: --set .*: not UTF-8 text (byte 0x" "$dir/err" && [ ! -e "$dir/u8.json" ] && ok || bad "--set $v: $(cat "$dir/err")"
+done
+
 finish

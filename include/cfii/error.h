@@ -51,6 +51,14 @@ char *cfii_strdup(const char *s);
 /* a + sep + b as a new string, or NULL. */
 char *cfii_join(const char *a, const char *sep, const char *b);
 
+/* The length (1 to 4) of the UTF-8 sequence that starts at s (not at its
+ * NUL), or 0 where none does: a stray or missing continuation byte, an
+ * overlong form, a surrogate or a code point past U+10FFFF (RFC 3629). */
+size_t cfii_utf8_len(const char *s);
+
+/* The first byte of s that starts no UTF-8 sequence, or NULL: s is UTF-8. */
+const char *cfii_utf8_bad(const char *s);
+
 /* Where an output named path is written. *final: the path itself or, for a
  * symbolic link to a regular file, the file it names (the link stays).
  * *partial: final + ".partial", the name the rows so far are given when

@@ -54,9 +54,12 @@ typedef struct out_meta {
     const integ_stats *stats;
     const char *version;
     const char *message; /* failure message, or NULL */
+    FILE *diag;          /* the warning that a field was not UTF-8 goes here; NULL: none */
 } out_meta;
 
-/* Writes the summary JSON (atomically: temporary name, then rename). */
+/* Writes the summary JSON (atomically: temporary name, then rename), in
+ * UTF-8: bytes of a text (the scenario's file name, say) that are not are
+ * written as U+FFFD, with a warning to meta->diag naming the fields. */
 cfii_status out_summary(const out_run *r, const char *path, const out_meta *meta, cfii_msg *msg);
 
 /* The metrics of subsystem j so far (docs/model.md has none; these are the
