@@ -7,6 +7,7 @@
 
 #include <errno.h>
 #include <getopt.h>
+#include <limits.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -77,6 +78,16 @@ static const char usage_text[] =
 static void print_version(void)
 {
     printf("cfii %s (SUNDIALS %s)\n", CFII_VERSION, integ_sundials_version());
+}
+
+/* rc, or CFII_EIO with the error when what was printed on standard output
+ * could not all be written (a full disk, a closed descriptor). */
+static int stdout_status(int rc)
+{
+    errno = 0;
+    if (!fflush(stdout) && !ferror(stdout)) return rc;
+    fprintf(stderr, "cfii: cannot write standard output: %s\n", strerror(errno ? errno : EIO));
+    return CFII_EIO;
 }
 
 static int usage_error(const char *fmt, const char *arg)
@@ -184,7 +195,7 @@ static int cmd_check(const opts *o)
     free(idx);
     cl_free(m);
     scn_free(s);
-    return (int)rc;
+    return stdout_status((int)rc);
 }
 
 static int cmd_run(const opts *o)
@@ -260,17 +271,32 @@ static int add_set(char **sets, size_t *n, char *arg)
     return 0;
 }
 
-/* SLURM's variable name as a whole number into *v; 0 when it is unset or
- * empty (*v untouched), 1 when read, -1 when it is not a number. */
+/* s as a whole number from lo to hi into *v: decimal digits only (no sign,
+ * space or anything else, and not empty), range-checked as read, before
+ * any narrowing; 0 when it is not one. */
+static int parse_whole(const char *s, unsigned long long lo, unsigned long long hi,
+                       unsigned long long *v)
+{
+    if (!*s) return 0;
+    for (const char *p = s; *p; p++)
+        if (*p < '0' || *p > '9') return 0;
+    errno = 0;
+    const unsigned long long x = strtoull(s, NULL, 10);
+    if (errno || x < lo || x > hi) return 0;
+    *v = x;
+    return 1;
+}
+
+/* SLURM's variable name as a whole number (0 to INT_MAX) into *v; 0 when
+ * it is unset or empty (*v untouched), 1 when read, -1 when it is not such
+ * a number. */
 static int slurm_long(const char *name, long *v)
 {
     const char *s = getenv(name);
     if (!s || !*s) return 0;
-    char *end;
-    errno = 0;
-    const long x = strtol(s, &end, 10);
-    if (*end || errno) return -1;
-    *v = x;
+    unsigned long long x;
+    if (!parse_whole(s, 0, INT_MAX, &x)) return -1;
+    *v = (long)x;
     return 1;
 }
 
@@ -288,7 +314,8 @@ static int slurm_shard(int *shard, int *nshard, cfii_msg *why)
     int got[5];
     for (int k = 0; k < 5; k++)
         if ((got[k] = slurm_long(names[k], &v[k])) < 0) {
-            cfii_msgf(why, "%s=%s is not a whole number", names[k], getenv(names[k]));
+            cfii_msgf(why, "%s=%s is not a whole number from 0 to %d", names[k], getenv(names[k]),
+                      INT_MAX);
             return -1;
         }
     if (!got[0]) return 0;
@@ -303,6 +330,11 @@ static int slurm_shard(int *shard, int *nshard, cfii_msg *why)
                   "SLURM_ARRAY_TASK_ID=%ld, but neither SLURM_ARRAY_TASK_COUNT nor "
                   "SLURM_ARRAY_TASK_MAX says how many tasks there are",
                   id);
+        return -1;
+    }
+    if (n > SW_MAX_SHARDS) {
+        cfii_msgf(why, "the array's %ld tasks are more shares than --shard takes (%d)", n,
+                  SW_MAX_SHARDS);
         return -1;
     }
     if (got[2] && v[2] - lo != (n - 1) * step) {
@@ -366,7 +398,7 @@ static int cmd_sweep(int ac, char **av)
     optind = 1;
     opterr = 0;
     while (rc < 0 && (c = getopt_long(ac, av, ":d:j:S:q", lo, NULL)) != -1) {
-        char *end;
+        unsigned long long x;
         switch (c) {
         case 'd':
             dir = optarg;
@@ -410,22 +442,23 @@ static int cmd_sweep(int ac, char **av)
             }
             break;
         case 'n':
-            samples = strtol(optarg, &end, 10);
-            if (*end || samples < 1)
-                rc = usage_error("--samples %s: expected a whole number >= 1", optarg);
+            if (parse_whole(optarg, 1, SW_MAX_RUNS, &x))
+                samples = (long)x;
+            else
+                rc = usage_error("--samples %s: expected a whole number from 1 to " SW_MAX_RUNS_S,
+                                 optarg);
             break;
         case 'e':
-            errno = 0;
-            seed = strtoull(optarg, &end, 10);
             seed_given = 1;
-            if (*end || !*optarg || *optarg == '-' || errno == ERANGE)
+            if (!parse_whole(optarg, 0, ULLONG_MAX, &seed))
                 rc = usage_error("--seed %s: expected a whole number from 0 to "
                                  "18446744073709551615",
                                  optarg);
             break;
         case 'j':
-            bo.jobs = (int)strtol(optarg, &end, 10);
-            if (*end || bo.jobs < 1 || bo.jobs > 4096)
+            if (parse_whole(optarg, 1, 4096, &x))
+                bo.jobs = (int)x;
+            else
                 rc = usage_error("--jobs %s: expected 1 to 4096", optarg);
             break;
         case 'h':
@@ -572,11 +605,11 @@ int cli_main(int argc, char **argv)
     if (argc < 2) return usage_error("%s", "no command given");
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
         fputs(usage_text, stdout);
-        return 0;
+        return stdout_status(0);
     }
     if (!strcmp(argv[1], "--version") || !strcmp(argv[1], "-V")) {
         print_version();
-        return 0;
+        return stdout_status(0);
     }
     o.cmd = argv[1];
     if (!strcmp(o.cmd, "sweep")) return cmd_sweep(argc - 1, argv + 1);
@@ -634,11 +667,11 @@ int cli_main(int argc, char **argv)
             break;
         case 'h':
             fputs(usage_text, stdout);
-            rc = 0;
+            rc = stdout_status(0);
             break;
         case 'V':
             print_version();
-            rc = 0;
+            rc = stdout_status(0);
             break;
         default:
             rc = option_error(c, av);

@@ -89,6 +89,7 @@ struct out_run {
     bound *bounds; /* per expect */
     long *expect_col;
     long nrows;
+    int tprec; /* t's significant digits (scn_grid_digits) */
     double t_last, settle;
     char *fbuf;
     writer *w;       /* NULL: no CSV */
@@ -122,7 +123,7 @@ static int write_row(writer *w, const double *row)
     char *p = w->line;
     for (size_t k = 0; k < r->nsel; k++) {
         if (k) *p++ = ',';
-        p += nf_double(p, row[r->sel[k]], r->s->precision);
+        p += nf_double(p, row[r->sel[k]], k ? r->s->precision : r->tprec);
     }
     *p++ = '\n';
     if (fwrite(w->line, 1, (size_t)(p - w->line), r->f) != (size_t)(p - w->line))
@@ -324,6 +325,7 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
     if (!r) goto out;
     r->m = m;
     r->s = s;
+    r->tprec = scn_grid_digits(s);
     r->settle = s->settle;
     size_t nsub = s->nsub;
     r->row = calloc(cl_ncolumns(m), sizeof *r->row);
@@ -505,18 +507,41 @@ cfii_status out_close(out_run *r, out_end how, cfii_msg *msg)
     return rc;
 }
 
-static void json_str(FILE *f, const char *s)
+/* Writes s as a JSON string, the bytes that start no UTF-8 sequence as
+ * U+FFFD (JSON is UTF-8; a file name need not be); 1 when there were any. */
+static int json_str(FILE *f, const char *s)
 {
+    int bad = 0;
     fputc('"', f);
-    for (const unsigned char *p = (const unsigned char *)s; p && *p; p++) {
-        if (*p == '"' || *p == '\\')
-            fprintf(f, "\\%c", *p);
-        else if (*p < 0x20)
-            fprintf(f, "\\u%04x", *p);
+    for (const char *p = s; p && *p;) {
+        const unsigned char c = (unsigned char)*p;
+        const size_t n = cfii_utf8_len(p);
+        if (!n) {
+            fputs("\\ufffd", f);
+            bad = 1;
+            p++;
+            continue;
+        }
+        if (c == '"' || c == '\\')
+            fprintf(f, "\\%c", c);
+        else if (c < 0x20)
+            fprintf(f, "\\u%04x", c);
         else
-            fputc(*p, f);
+            fwrite(p, 1, n, f);
+        p += n;
     }
     fputc('"', f);
+    return bad;
+}
+
+/* Adds field to the comma-separated list of the fields with bytes that are
+ * not UTF-8, once. */
+static void note_bad(char *list, size_t size, const char *field)
+{
+    const size_t len = strlen(list), n = strlen(field);
+    for (const char *p = list; (p = strstr(p, field)); p += n)
+        if ((p == list || p[-1] == ' ') && (p[n] == ',' || !p[n])) return;
+    snprintf(list + len, size - len, "%s%s", len ? ", " : "", field);
 }
 
 /* JSON has no NaN or infinity. */
@@ -528,11 +553,11 @@ static void json_num(FILE *f, double x)
         fputs("null", f);
 }
 
-/* Writes `<sep>"key": "text"`. */
-static void json_ks(FILE *f, const char *sep, const char *key, const char *text)
+/* Writes `<sep>"key": "text"`; 1 when text was not all UTF-8. */
+static int json_ks(FILE *f, const char *sep, const char *key, const char *text)
 {
     fprintf(f, "%s\"%s\": ", sep, key);
-    json_str(f, text);
+    return json_str(f, text);
 }
 
 /* Writes `<sep>"key": x`. */
@@ -567,19 +592,20 @@ cfii_status out_summary(const out_run *r, of_file *o, const out_meta *meta, cfii
     const scn_scenario *s = r->s;
     cfii_status rc;
     FILE *f = of_stream(o);
-    json_ks(f, "{\n  ", "cfii_version", meta->version);
+    char nonutf8[256] = ""; /* the fields with bytes that are not UTF-8 */
+    if (json_ks(f, "{\n  ", "cfii_version", meta->version))
+        note_bad(nonutf8, sizeof nonutf8, "cfii_version");
     json_ks(f, ",\n  ", "sundials_version", integ_sundials_version());
-    json_ks(f, ",\n  ", "scenario", s->path);
+    if (json_ks(f, ",\n  ", "scenario", s->path)) note_bad(nonutf8, sizeof nonutf8, "scenario");
     fprintf(f, ",\n  \"scenario_sha256\": \"%s\",\n  \"overrides\": [", s->sha256);
     for (size_t i = 0; i < s->nsets; i++) {
         fputs(i ? ", " : "", f);
-        json_str(f, s->sets[i]);
+        if (json_str(f, s->sets[i])) note_bad(nonutf8, sizeof nonutf8, "overrides");
     }
     fprintf(f, "],\n  \"status\": ");
     json_str(f, meta->status);
-    if (meta->message) {
-        json_ks(f, ",\n  ", "message", meta->message);
-    }
+    if (meta->message && json_ks(f, ",\n  ", "message", meta->message))
+        note_bad(nonutf8, sizeof nonutf8, "message");
     json_kv(f, ",\n  ", "t_start", s->t0);
     json_kv(f, ",\n  ", "t_end", s->tend);
     json_kv(f, ",\n  ", "t_reached", out_t_reached(r));
@@ -591,7 +617,7 @@ cfii_status out_summary(const out_run *r, of_file *o, const out_meta *meta, cfii
         out_submetrics mt;
         out_metrics(r, j, &mt);
         fprintf(f, "%s\n    ", j ? "," : "");
-        json_str(f, r->info[j].name);
+        if (json_str(f, r->info[j].name)) note_bad(nonutf8, sizeof nonutf8, "subsystems");
         json_kv(f, ": {", "max_abs_e", mt.max_e);
         json_kv(f, ", ", "max_abs_e_after_settle", mt.max_e_settle);
         json_kv(f, ", ", "iae", mt.iae);
@@ -606,7 +632,7 @@ cfii_status out_summary(const out_run *r, of_file *o, const out_meta *meta, cfii
         const scn_expect *x = &s->expects[i];
         const bound *b = &r->bounds[i];
         fprintf(f, "%s\n    {\"signal\": ", i ? "," : "");
-        json_str(f, x->signal);
+        if (json_str(f, x->signal)) note_bad(nonutf8, sizeof nonutf8, "expect");
         json_kv(f, ", ", "after", x->after);
         json_kv(f, ", ", "before", x->before);
         json_kv(f, ", ", "max_abs", x->max_abs);
@@ -651,6 +677,10 @@ cfii_status out_summary(const out_run *r, of_file *o, const out_meta *meta, cfii
     } else {
         rc = of_commit(o, msg);
     }
+    if (!rc && nonutf8[0] && meta->diag)
+        fprintf(meta->diag,
+                "cfii: warning: the summary's %s: bytes that are not UTF-8, written as U+FFFD\n",
+                nonutf8);
     return rc;
 }
 

@@ -15,8 +15,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define MAX_RUNS 100000000UL
-
 static void axis_clear(scn_axis *a)
 {
     free(a->path);
@@ -97,7 +95,7 @@ out:
 static int parse_double(const char *s, size_t len, double *out)
 {
     char buf[64], *end;
-    if (!len || len >= sizeof buf) return 0;
+    if (!len || len >= sizeof buf || isspace((unsigned char)*s)) return 0;
     memcpy(buf, s, len);
     buf[len] = 0;
     errno = 0;
@@ -133,8 +131,87 @@ cfii_status sw_parse_random(const char *arg, int log, scn_axis *out, cfii_msg *m
     return CFII_OK;
 }
 
-/* Reads a list file: one run per non-empty line, PATH=VALUE words; '#' starts a comment line. */
-static cfii_status read_list(sw_def *d, const char *path, cfii_msg *msg)
+/* The axis of d that would replace word's value (PATH=VALUE): one of the
+ * same path, or of a path that holds it; NULL when none. */
+static const scn_axis *axis_over(const sw_def *d, const char *word)
+{
+    const size_t n = strcspn(word, "=");
+    for (size_t i = 0; i < d->naxes; i++) {
+        const size_t m = strlen(d->axes[i].path);
+        if (m <= n && !strncmp(word, d->axes[i].path, m) && (m == n || word[m] == '.'))
+            return &d->axes[i];
+    }
+    return NULL;
+}
+
+/* One line of a list file (lineno, NUL-terminated, without its line end):
+ * skipped when empty or a comment, else checked and kept. The axes' paths
+ * from the command line are cli; the others are the scenario's. */
+static cfii_status list_line(sw_def *d, const char *path, size_t lineno, char *p,
+                             const scn_axis *cli, size_t ncli, size_t *alloc, cfii_msg *msg)
+{
+    while (isspace((unsigned char)*p))
+        p++;
+    if (!*p || *p == '#') return CFII_OK;
+    /* Every word must be PATH=VALUE, on a path no axis sweeps. */
+    for (char *w = p; *w;) {
+        const size_t len = strcspn(w, " \t");
+        char *word = strndup(w, len);
+        if (!word) return CFII_ENOMEM;
+        char **parts = NULL, *value = NULL;
+        size_t np = 0;
+        cfii_status rc = scn_parse_set(word, &parts, &np, &value, msg);
+        scn_free_parts(parts, np);
+        free(value);
+        if (rc) {
+            free(word);
+            cfii_msg_prefix(msg, "%s:%zu: ", path, lineno);
+            return rc == CFII_ENOMEM ? rc : CFII_ESCENARIO;
+        }
+        const scn_axis *a = axis_over(d, word);
+        if (a) {
+            int from_cli = 0;
+            for (size_t i = 0; i < ncli && !from_cli; i++)
+                from_cli = !strcmp(cli[i].path, a->path);
+            char by[64];
+            snprintf(by, sizeof by, "%s%s", from_cli ? "--" : "the scenario's sweep.",
+                     a->random ? "random" : "grid");
+            const size_t n = strcspn(word, "=");
+            if (n == strlen(a->path))
+                cfii_msgf(msg,
+                          "%s:%zu: %.*s is set by the list and swept by %s, whose values would "
+                          "replace the list's; sweep it in one of them",
+                          path, lineno, (int)n, word, by);
+            else
+                cfii_msgf(msg,
+                          "%s:%zu: %.*s is set by the list and lies in %s, swept by %s, whose "
+                          "values would replace the list's; sweep it in one of them",
+                          path, lineno, (int)n, word, a->path, by);
+            free(word);
+            return CFII_EUSAGE;
+        }
+        free(word);
+        w += len;
+        while (*w == ' ' || *w == '\t')
+            w++;
+    }
+    if (d->nlines == *alloc) {
+        const size_t na = *alloc ? 2 * *alloc : 64;
+        char **nl = realloc(d->lines, na * sizeof *nl);
+        if (!nl) return CFII_ENOMEM;
+        d->lines = nl;
+        *alloc = na;
+    }
+    if (!(d->lines[d->nlines] = cfii_strdup(p))) return CFII_ENOMEM;
+    d->nlines++;
+    return CFII_OK;
+}
+
+/* Reads a list file: one run per non-empty line, PATH=VALUE words; '#'
+ * starts a comment line. Lines end in LF, CRLF or CR alone; a NUL byte is
+ * refused at its line (the list is not text). */
+static cfii_status read_list(sw_def *d, const char *path, const scn_axis *cli, size_t ncli,
+                             cfii_msg *msg)
 {
     FILE *f = fopen(path, "r");
     if (!f) {
@@ -142,46 +219,28 @@ static cfii_status read_list(sw_def *d, const char *path, cfii_msg *msg)
         return CFII_EIO;
     }
     cfii_status rc = CFII_OK;
-    char *line = NULL;
+    char *buf = NULL;
     size_t cap = 0, lineno = 0, alloc = 0;
-    while (!rc && getline(&line, &cap, f) >= 0) {
-        lineno++;
-        line[strcspn(line, "\r\n")] = 0;
-        char *p = line;
-        while (isspace((unsigned char)*p))
-            p++;
-        if (!*p || *p == '#') continue;
-        /* Every word must be PATH=VALUE. */
-        for (char *w = p; *w && !rc;) {
-            size_t len = strcspn(w, " \t");
-            char tmp[4096];
-            snprintf(tmp, sizeof tmp, "%.*s", (int)len, w);
-            char **parts = NULL, *value = NULL;
-            size_t np = 0;
-            if ((rc = scn_parse_set(tmp, &parts, &np, &value, msg))) {
-                cfii_msg_prefix(msg, "%s:%zu: ", path, lineno);
-                rc = CFII_ESCENARIO;
-            }
-            scn_free_parts(parts, np);
-            free(value);
-            w += len;
-            while (*w == ' ' || *w == '\t')
-                w++;
-        }
-        if (rc) break;
-        if (d->nlines == alloc) {
-            alloc = alloc ? 2 * alloc : 64;
-            char **nl = realloc(d->lines, alloc * sizeof *nl);
-            if (!nl) {
-                rc = CFII_ENOMEM;
+    ssize_t got;
+    /* getline splits at LF; each piece is split again at every CR (the CR
+     * of a CRLF ends the piece). */
+    while (!rc && (got = getline(&buf, &cap, f)) > 0) {
+        char *p = buf, *end = buf + got;
+        if (end[-1] == '\n') *--end = 0;
+        for (;;) {
+            char *cr = memchr(p, '\r', (size_t)(end - p)), *e = cr ? cr : end;
+            lineno++;
+            if (memchr(p, 0, (size_t)(e - p))) {
+                cfii_msgf(msg, "%s:%zu: a NUL byte: a list is text, one run per line", path,
+                          lineno);
+                rc = CFII_EUSAGE;
                 break;
             }
-            d->lines = nl;
+            *e = 0;
+            if ((rc = list_line(d, path, lineno, p, cli, ncli, &alloc, msg))) break;
+            if (!cr || cr + 1 == end) break;
+            p = cr + 1;
         }
-        if (!(d->lines[d->nlines] = cfii_strdup(p)))
-            rc = CFII_ENOMEM;
-        else
-            d->nlines++;
     }
     if (!rc && ferror(f)) {
         cfii_msgf(msg, "%s: cannot read the list: %s", path, strerror(errno));
@@ -191,7 +250,7 @@ static cfii_status read_list(sw_def *d, const char *path, cfii_msg *msg)
         cfii_msgf(msg, "%s: the list has no runs", path);
         rc = CFII_ESCENARIO;
     }
-    free(line);
+    free(buf);
     fclose(f);
     return rc;
 }
@@ -314,7 +373,7 @@ cfii_status sw_build(const scn_scenario *s, char *const *base, size_t nbase, con
     else if (w->list)
         listpath = relative_to(s->path, w->list);
     if ((list || w->list) && !listpath) goto out;
-    if (listpath && (rc = read_list(d, listpath, msg))) goto out;
+    if (listpath && (rc = read_list(d, listpath, cli, ncli, msg))) goto out;
     d->samples = samples > 0 ? samples : w->samples;
     d->seed = seed_given ? seed : w->seed;
     rc = CFII_EUSAGE;
@@ -339,8 +398,8 @@ cfii_status sw_build(const scn_scenario *s, char *const *base, size_t nbase, con
         total *= (double)d->axes[i].nvalues;
     }
     total *= (double)d->samples;
-    if (total > (double)MAX_RUNS) {
-        cfii_msgf(msg, "the sweep has %.3g runs; at most %lu are allowed", total, MAX_RUNS);
+    if (total > (double)SW_MAX_RUNS) {
+        cfii_msgf(msg, "the sweep has %.3g runs; at most %lu are allowed", total, SW_MAX_RUNS);
         goto out;
     }
     d->nruns = (size_t)total;
@@ -503,13 +562,27 @@ int sw_in_shard(size_t k, int i, int n)
     return n <= 1 || (int)(k % (size_t)n) == i - 1;
 }
 
+/* The len digits at s as a number up to max; -1 when they are not (none,
+ * or anything but a digit, or more than max). */
+static long digits(const char *s, size_t len, long max)
+{
+    long v = 0;
+    if (!len) return -1;
+    for (size_t k = 0; k < len; k++) {
+        if (s[k] < '0' || s[k] > '9') return -1;
+        v = 10 * v + (s[k] - '0');
+        if (v > max) return -1;
+    }
+    return v;
+}
+
 cfii_status sw_parse_shard(const char *arg, int *i, int *n, cfii_msg *msg)
 {
-    char *end;
-    long a = strtol(arg, &end, 10), b = 0;
-    if (*end == '/') b = strtol(end + 1, &end, 10);
-    if (*end || a < 1 || b < 1 || a > b || b > 1000000) {
-        cfii_msgf(msg, "--shard %s: expected I/N with 1 <= I <= N", arg);
+    const char *slash = strchr(arg, '/');
+    const long a = slash ? digits(arg, (size_t)(slash - arg), SW_MAX_SHARDS) : -1;
+    const long b = slash ? digits(slash + 1, strlen(slash + 1), SW_MAX_SHARDS) : -1;
+    if (a < 1 || b < 1 || a > b) {
+        cfii_msgf(msg, "--shard %s: expected I/N with 1 <= I <= N <= %d", arg, SW_MAX_SHARDS);
         return CFII_EUSAGE;
     }
     *i = (int)a;

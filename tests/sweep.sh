@@ -163,6 +163,37 @@ sweep_refused "controller.defaults.k is swept twice" -d "$dir/never" \
     --grid controller.defaults.k=4,5 --grid controller.defaults.k=6
 "$cfii" sweep "$scn" -d "$dir/maxseed" --random plant.states.x11.init=0.5:1.5 \
     --samples 2 --seed 18446744073709551615 --set time.end=0.1 -q 2>/dev/null && ok || bad "the largest seed"
+# Every numeric option is range-checked in the type it is read into, and
+# is decimal digits only: no empty value, no space or sign before it, no
+# wrap (--jobs 4294967297 was 1 job, --seed ' -5' a seed of 2^64 - 5,
+# SLURM_ARRAY_TASK_COUNT=4294967297 one share).
+never=(-d "$dir/never-num" --grid controller.defaults.k=4,5)
+rnd=(-d "$dir/never-num" --random plant.states.x11.init=0.5:1.5)
+for v in 4294967297 4097 0 -1 "" " 2" +2 2x 18446744073709551617; do
+    sweep_refused "--jobs $v: expected 1 to 4096" "${never[@]}" --jobs "$v"
+done
+for v in 9223372036854775808 18446744073709551617 100000001 0 -2 "" " 2" +2 2.5; do
+    sweep_refused "--samples $v: expected a whole number from 1 to 100000000" "${rnd[@]}" --samples "$v"
+done
+for v in " 5" +5 " -5" -1 "" 5x; do
+    sweep_refused "--seed $v: expected a whole number from 0 to 18446744073709551615" "${rnd[@]}" --samples 2 --seed "$v"
+done
+for v in " 1/2" +1/2 "1/ 2" 1/+2 1/4294967297 4294967297/4294967298 1/1000001 "" /2 1/ 1 1/2x 0/2 3/2 -1/2; do
+    sweep_refused "--shard $v: expected I/N with 1 <= I <= N <= 1000000" "${never[@]}" --shard "$v"
+done
+for v in " 0.5:1.5" "0.5: 1.5" "0.5:1.5 " "+0.5: 1.5:log"; do
+    sweep_refused "--random plant.states.x11.init=$v: expected" -d "$dir/never-num" --random "plant.states.x11.init=$v" --samples 2
+done
+slurm_refused "SLURM_ARRAY_TASK_COUNT=4294967297 is not a whole number from 0 to 2147483647" \
+    SLURM_ARRAY_TASK_ID=0 SLURM_ARRAY_TASK_MIN=0 SLURM_ARRAY_TASK_COUNT=4294967297
+slurm_refused "SLURM_ARRAY_TASK_MAX=4294967296 is not a whole number from 0 to 2147483647" \
+    SLURM_ARRAY_TASK_ID=0 SLURM_ARRAY_TASK_MIN=0 SLURM_ARRAY_TASK_MAX=4294967296
+slurm_refused "the array's 1000001 tasks are more shares than --shard takes (1000000)" \
+    SLURM_ARRAY_TASK_ID=0 SLURM_ARRAY_TASK_MIN=0 SLURM_ARRAY_TASK_COUNT=1000001
+slurm_refused "SLURM_ARRAY_TASK_ID=-1 is not a whole number" SLURM_ARRAY_TASK_ID=-1 SLURM_ARRAY_TASK_COUNT=2
+slurm_refused "SLURM_ARRAY_TASK_ID= 1 is not a whole number" "SLURM_ARRAY_TASK_ID= 1" SLURM_ARRAY_TASK_COUNT=2
+"$cfii" sweep "$scn" -d "$dir/num-ok" --random plant.states.x11.init=-0.5:1.5e0 --samples 2 --seed 0 \
+    --jobs 4096 --shard 2/2 --set time.end=0.1 -q 2>/dev/null && ok || bad "numeric options at their limits"
 
 # SIGTERM to the whole process group (a terminal's Ctrl-C, scancel,
 # timeout): the runs it ends are unfinished, not crashed, and a resume
@@ -259,6 +290,63 @@ grep -q "interrupted" "$dir/err" && ok || bad "SIGTERM message: $(cat "$dir/err"
 head -n 1 "$dir/section/summary.csv" | grep -q '^run,controller.defaults.k,controller.defaults.eps,plant.states.x11.init,status' && ok || bad "section header: $(head -n 1 "$dir/section/summary.csv")"
 [ "$(wc -l <"$dir/section/summary.csv")" = 9 ] && ok || bad "section rows: $(wc -l <"$dir/section/summary.csv")"
 "$cfii" run "$dir/withsweep.yaml" -o "$dir/ws.csv" -q --set time.end=1 2>/dev/null && ok || bad "cfii run ignores the sweep section"
+
+# --list files: LF, CRLF and CR-only line ends all split lines (CR-only
+# was one line, cut at its first CR); a NUL byte is refused at its line
+# (it silently cut the rest of that line).
+list_runs() {
+    local name=$1 want=$2
+    "$cfii" sweep "$scn" -d "$dir/list-$name" --list "$dir/$name.txt" --set time.end=0.1 -q 2>"$dir/err"
+    local rc=$?
+    python3 - "$dir/list-$name/summary.csv" "$want" <<'PY' && [ "$rc" = 0 ] && ok || bad "list $name: exit $rc: $(cat "$dir/err")"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1], newline="")))
+assert [r["list"] for r in rows] == sys.argv[2].split("|"), [r["list"] for r in rows]
+assert all(r["status"] == "ok" for r in rows), rows
+PY
+}
+printf 'controller.defaults.k=4\rcontroller.defaults.k=6 controller.defaults.eps=2\r' >"$dir/cr.txt"
+list_runs cr "controller.defaults.k=4|controller.defaults.k=6 controller.defaults.eps=2"
+printf '# a comment\r\ncontroller.defaults.k=4\r\n\r\ncontroller.defaults.k=6\r\n' >"$dir/crlf.txt"
+list_runs crlf "controller.defaults.k=4|controller.defaults.k=6"
+printf 'controller.defaults.k=4\rcontroller.defaults.k=5\r\ncontroller.defaults.k=6' >"$dir/mixed.txt"
+list_runs mixed "controller.defaults.k=4|controller.defaults.k=5|controller.defaults.k=6"
+printf 'controller.defaults.k=4\ncontroller.defaults.k=5\0controller.defaults.eps=2\n' >"$dir/nul.txt"
+expect 2 "a NUL byte in a list" "$cfii" sweep "$scn" -d "$dir/list-nul" --list "$dir/nul.txt" --set time.end=0.1 -q
+grep -q "^cfii: $dir/nul.txt:2: a NUL byte" "$dir/err" && [ ! -e "$dir/list-nul" ] && ok || bad "NUL in a list: $(cat "$dir/err")"
+printf 'controller.defaults.k=4\rcontroller.defaults.k=5\0x\r' >"$dir/nulcr.txt"
+expect 2 "a NUL byte in a CR-only list" "$cfii" sweep "$scn" -d "$dir/list-nulcr" --list "$dir/nulcr.txt" --set time.end=0.1 -q
+grep -q "^cfii: $dir/nulcr.txt:2: a NUL byte" "$dir/err" && [ ! -e "$dir/list-nulcr" ] && ok || bad "NUL in a CR-only list: $(cat "$dir/err")"
+
+# A path both in a --list and on a grid or random axis (the command
+# line's or the scenario's sweep section): the axis would replace the
+# list's values, so it is refused at the list's line, nothing run.
+printf 'controller.defaults.eps=2\ncontroller.defaults.k=6\n' >"$dir/klist.txt"
+clashes=0
+list_clash() {
+    local want=$1 scenario=$2
+    shift 2
+    clashes=$((clashes + 1))
+    "$cfii" sweep "$scenario" -d "$dir/list-clash$clashes" "$@" --set time.end=0.1 -q 2>"$dir/err"
+    local rc=$?
+    [ "$rc" = 2 ] && grep -q -- "$want" "$dir/err" && grep -q "Try 'cfii --help'" "$dir/err" &&
+        [ ! -e "$dir/list-clash$clashes" ] && ok || bad "list clash $*: exit $rc: $(cat "$dir/err")"
+}
+list_clash "klist.txt:2: controller.defaults.k is set by the list and swept by --grid, whose values would replace the list's" \
+    "$scn" --list "$dir/klist.txt" --grid controller.defaults.k=4,5
+list_clash "klist.txt:1: controller.defaults.eps is set by the list and swept by --random" \
+    "$scn" --list "$dir/klist.txt" --random controller.defaults.eps=1.5:2.5 --samples 2
+{ cat "$scn"; printf 'sweep:\n  grid:\n    controller.defaults.k: [4, 5]\n'; } >"$dir/ksweep.yaml"
+list_clash "klist.txt:2: controller.defaults.k is set by the list and swept by the scenario's sweep.grid" \
+    "$dir/ksweep.yaml" --list "$dir/klist.txt"
+printf 'controller.defaults.c.0=3\n' >"$dir/clist.txt"
+list_clash "clist.txt:1: controller.defaults.c.0 is set by the list and lies in controller.defaults.c, swept by --grid" \
+    "$scn" --set 'controller.defaults.c=[5,5,5]' --list "$dir/clist.txt" --grid controller.defaults.c=4,5
+{ cat "$scn"; printf 'sweep:\n  list: klist.txt\n'; } >"$dir/lsweep.yaml"
+list_clash "klist.txt:1: controller.defaults.eps is set by the list and swept by --grid" \
+    "$dir/lsweep.yaml" --grid controller.defaults.eps=1.5,2
+"$cfii" sweep "$scn" -d "$dir/list-other" --set 'controller.defaults.c=[5,5,5]' --list "$dir/clist.txt" --grid controller.defaults.k=4,5 --set time.end=0.1 -q 2>/dev/null &&
+    [ "$(wc -l <"$dir/list-other/summary.csv")" = 3 ] && ok || bad "a list and a grid on other paths"
 
 # Usage errors.
 "$cfii" sweep "$scn" --grid controller.defaults.k=1,2 2>/dev/null; [ $? = 2 ] && ok || bad "no -d"
