@@ -22,13 +22,12 @@ scn="$src/scenarios/example1.yaml"
 short=(--set time.end=2)
 axes=("${short[@]}" --grid controller.defaults.k=4,5,6)
 same() { [ "$(strip_wall "$1")" = "$(strip_wall "$2")" ]; }
-# wait_blocked PID: until the process waits on a FIFO (opening one without
-# a partner, or reading one without data), or has ended.
-wait_blocked() {
+# wait_wchan PID REGEX: until the process sleeps in a kernel function that
+# REGEX matches (its wait channel: a FIFO's open or read, an fcntl lock), or
+# has ended.
+wait_wchan() {
     while kill -0 "$1" 2>/dev/null; do
-        case "$(cat "/proc/$1/wchan" 2>/dev/null)" in
-        *pipe* | *fifo* | wait_for_partner) return 0 ;;
-        esac
+        [[ "$(cat "/proc/$1/wchan" 2>/dev/null)" =~ $2 ]] && return 0
         sleep 0.01
     done
 }
@@ -140,7 +139,7 @@ while [ -z "$child" ] && kill -0 "$pid" 2>/dev/null; do
     child=$(pgrep -P "$pid" | head -n 1)
     sleep 0.01
 done
-[ -n "$child" ] && wait_blocked "$child"
+[ -n "$child" ] && wait_wchan "$child" "pipe|fifo|wait_for_partner"
 kill -KILL "$pid"
 wait "$pid" 2>/dev/null
 drain "$dir/orphan/runs/r0000.csv"
@@ -163,16 +162,7 @@ rm "$dir/lacking/summary.csv" "$dir/lacking/runs/r0002.row"
 hold "$dir/lacking" 2
 "$cfii" sweep "$scn" -d "$dir/lacking" "${axes[@]}" -q 2>"$dir/err.lacking" &
 pid=$!
-# wait_lock_wait PID: until the process waits for a lock (fcntl), or has ended.
-wait_lock_wait() {
-    while kill -0 "$1" 2>/dev/null; do
-        case "$(cat "/proc/$1/wchan" 2>/dev/null)" in
-        *setlk* | *lock*) return 0 ;;
-        esac
-        sleep 0.01
-    done
-}
-wait_lock_wait "$pid"
+wait_wchan "$pid" "setlk|lock"
 rm "$dir/lacking/runs/r0000.row"
 release
 wait "$pid"
