@@ -533,6 +533,7 @@ static int cmd_sweep(int ac, char **av)
         names[j] = s->subs[j].name;
     bt_result res;
     if (interrupted) {
+        free(names);
         rc = CFII_EINTR;
         cfii_msgf(&msg, "interrupted before the runs started");
         goto fail;

@@ -66,11 +66,13 @@ if [ "$(id -u)" = 0 ]; then
     ls "$dir" | grep -q 'null\.' && bad "a file beside the device: $(ls "$dir")" || ok
 fi
 # Each file is made durable before its rename, and its folder after it:
+# (LeakSanitizer cannot run under strace, which traces as it would.)
+nolsan="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 # in every process, each rename of a NAME.partial.PID is preceded by an
 # fsync since the last rename, and followed by one (the folder's).
-strace -f -qq -o "$dir/trace" -e trace=fsync,rename,renameat,renameat2 \
+ASAN_OPTIONS=$nolsan strace -f -qq -o "$dir/trace" -e trace=fsync,rename,renameat,renameat2 \
     "$cfii" sweep "$scn" -d "$dir/traced" "${axes[@]}" --jobs 2 -q 2>/dev/null && ok || bad "sweep under strace"
-strace -f -qq -o "$dir/trace.run" -e trace=fsync,rename,renameat,renameat2 \
+ASAN_OPTIONS=$nolsan strace -f -qq -o "$dir/trace.run" -e trace=fsync,rename,renameat,renameat2 \
     "$cfii" run "$scn" "${short[@]}" -q -o "$dir/traced.csv" --summary "$dir/traced.json" 2>/dev/null && ok || bad "run under strace"
 python3 - "$dir/trace" "$dir/trace.run" >"$dir/durable" <<'EOF' && ok || bad "fsync before rename: $(cat "$dir/durable")"
 import re, sys
