@@ -308,7 +308,7 @@ install(PROGRAMS scripts/plot.py scripts/plot-sweep.py scripts/check_bounds.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
 install(FILES scripts/cfiiplot.py scripts/cfiiscenario.py scripts/requirements.txt
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
-install(PROGRAMS scripts/slurm/submit.sh scripts/slurm/sweep.sbatch
+install(PROGRAMS scripts/slurm/submit.sh scripts/slurm/sweep.sbatch scripts/slurm/merge.sbatch
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/slurm)
 file(RELATIVE_PATH WRAPPER_REL ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR})
 foreach(w "cfii-plot|scripts/plot.py|\"\${CFII_PYTHON:-python3}\""

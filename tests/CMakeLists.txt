@@ -18,6 +18,7 @@ add_test(NAME bounds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bounds.sh $<TARGET
 add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME chain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/chain.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME sweep_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
+add_test(NAME submit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/submit.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 # valgrind's memcheck replaces malloc only in a dynamically linked program,
 # and LD_PRELOAD (tests/nomem.sh) needs one too: when cfii is linked
@@ -61,7 +62,7 @@ add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJ
 # command line, no valgrind, SLURM, plots or large runs; what CI runs as an
 # ordinary user.
 set_tests_properties(expr numfmt controller scenario closedloop example1 paper sweep reference cli bounds
-                     sweep_cli install PROPERTIES LABELS quick)
+                     sweep_cli submit install PROPERTIES LABELS quick)
 # No time limit on any test (ctest's default is 1500 s).
 get_property(all DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all} PROPERTIES TIMEOUT 0)

@@ -1,31 +1,46 @@
 #!/usr/bin/env bash
-# Submits a cfii sweep as a SLURM job array of N shards, and a merge job that
-# runs once every shard has succeeded (--dependency=afterok). Prints the two
-# job ids; the merged summary appears as OUTDIR/summary.csv.
+# Submits a cfii sweep as a SLURM job array of N shards (sweep.sbatch), and a
+# merge job (merge.sbatch) that runs once every shard has succeeded
+# (--dependency=afterok). Prints the two job ids; the merged summary appears
+# as OUTDIR/summary.csv, the merge's log as OUTDIR/merge_JOBID.log.
 #
 #   scripts/slurm/submit.sh N SCENARIO OUTDIR [cfii sweep options...]
 #
-# Extra sbatch options (partition, account, time) go in SBATCH_ARGS; the cfii
-# binary in CFII (default: cfii on the PATH). With WAIT=1 it returns when the
-# merge job has ended, with its status.
+# N is a whole number, 1 or more. Every argument reaches the jobs as an
+# argument of their script, as given (no shell reads it again). Extra sbatch
+# options (partition, account, time) go in SBATCH_ARGS, split at white
+# space; the cfii binary in CFII (default: cfii on the PATH). With WAIT=1 it
+# returns when the merge job has ended, with its status.
 set -euo pipefail
-if [ $# -lt 3 ]; then
+usage() {
+    [ $# = 0 ] || echo "$(basename "$0"): $*" >&2
     echo "usage: $0 N SCENARIO OUTDIR [cfii sweep options...]" >&2
     exit 2
-fi
+}
+[ $# -ge 3 ] || usage
 n=$1
+case $n in
+'' | *[!0-9]*) usage "N, the number of shards, must be a whole number, 1 or more (not '$n')" ;;
+esac
+# At most 7 digits (no overflow below), leading zeros read as decimal.
+[ ${#n} -le 7 ] && [ $((10#$n)) -ge 1 ] ||
+    usage "N, the number of shards, must be a whole number from 1 to 9999999 (not '$n')"
+n=$((10#$n))
+[ -n "$2" ] || usage "the SCENARIO is empty"
+[ -n "$3" ] || usage "the OUTDIR is empty"
 shift
 here=$(cd "$(dirname "$0")" && pwd)
-cfii=${CFII:-cfii}
+# The jobs see the whole environment (--export=ALL), CFII with it: a value
+# in --export's own comma-separated list would be cut at a comma.
+export CFII=${CFII:-cfii}
 outdir=$2
 # shellcheck disable=SC2086
-array=$(sbatch --parsable ${SBATCH_ARGS:-} --array=0-$((n - 1)) --export=ALL,CFII="$cfii" \
+array=$(sbatch --parsable ${SBATCH_ARGS:-} --array=0-$((n - 1)) --export=ALL \
     "$here/sweep.sbatch" "$@")
 array=${array%%;*}
 wait_flag=()
 [ "${WAIT:-0}" = 1 ] && wait_flag=(--wait)
 # shellcheck disable=SC2086
-merge=$(sbatch --parsable ${SBATCH_ARGS:-} "${wait_flag[@]}" --job-name=cfii-merge \
-    --dependency=afterok:"$array" --output="$outdir/merge_%j.log" \
-    --wrap "\"$cfii\" merge \"$outdir\"")
+merge=$(sbatch --parsable ${SBATCH_ARGS:-} "${wait_flag[@]}" --export=ALL \
+    --dependency=afterok:"$array" "$here/merge.sbatch" "$outdir")
 echo "array job $array, merge job ${merge%%;*}"
