@@ -528,6 +528,29 @@ static void json_num(FILE *f, double x)
         fputs("null", f);
 }
 
+/* x as the shortest of %.15g, %.16g and %.17g that reads back as x: the
+ * value itself (what `cfii check --json` gives the plot scripts, which
+ * draw the limits and bounds cfii checks); null when it is not finite. */
+static void json_exact(FILE *f, double x)
+{
+    if (!isfinite(x)) {
+        fputs("null", f);
+        return;
+    }
+    char buf[40];
+    for (int p = 15; p <= 17; p++) {
+        snprintf(buf, sizeof buf, "%.*g", p, x);
+        if (strtod(buf, NULL) == x) break;
+    }
+    fputs(buf, f);
+}
+
+static void json_kx(FILE *f, const char *sep, const char *key, double x)
+{
+    fprintf(f, "%s\"%s\": ", sep, key);
+    json_exact(f, x);
+}
+
 /* Writes `<sep>"key": "text"`. */
 static void json_ks(FILE *f, const char *sep, const char *key, const char *text)
 {
@@ -675,10 +698,10 @@ cfii_status out_resolved(const cl_model *m, const scn_scenario *s, const char *p
         json_str(f, s->sets[i]);
     }
     fputc(']', f);
-    json_kv(f, ",\n  ", "t_start", s->t0);
-    json_kv(f, ",\n  ", "t_end", s->tend);
-    json_kv(f, ",\n  ", "step", s->dt);
-    json_kv(f, ",\n  ", "settle_time", s->settle);
+    json_kx(f, ",\n  ", "t_start", s->t0);
+    json_kx(f, ",\n  ", "t_end", s->tend);
+    json_kx(f, ",\n  ", "step", s->dt);
+    json_kx(f, ",\n  ", "settle_time", s->settle);
     fprintf(f, ",\n  \"precision\": %d,\n  \"columns\": [", s->precision);
     for (size_t k = 0; k < nsel; k++) {
         fputs(k ? ", " : "", f);
@@ -691,7 +714,7 @@ cfii_status out_resolved(const cl_model *m, const scn_scenario *s, const char *p
         fprintf(f, "%s\n    {\"name\": ", j ? "," : "");
         json_str(f, b->name);
         json_ks(f, ", ", "input", u->name);
-        json_kv(f, ", ", "limit", u->limit);
+        json_kx(f, ", ", "limit", u->limit);
         fprintf(f, ", \"order\": %d}", b->n);
     }
     fprintf(f, "\n  ],\n  \"limits\": {");
@@ -703,7 +726,7 @@ cfii_status out_resolved(const cl_model *m, const scn_scenario *s, const char *p
             fputs(j || c ? ", " : "", f);
             json_str(f, name);
             fputs(": ", f);
-            json_num(f, s->inputs[s->subs[j].input].limit);
+            json_exact(f, s->inputs[s->subs[j].input].limit);
         }
     }
     fprintf(f, "},\n  \"expect\": [");
@@ -711,9 +734,9 @@ cfii_status out_resolved(const cl_model *m, const scn_scenario *s, const char *p
         const scn_expect *x = &s->expects[i];
         fprintf(f, "%s\n    {\"signal\": ", i ? "," : "");
         json_str(f, x->signal);
-        json_kv(f, ", ", "after", x->after);
-        json_kv(f, ", ", "before", x->before);
-        json_kv(f, ", ", "max_abs", x->max_abs);
+        json_kx(f, ", ", "after", x->after);
+        json_kx(f, ", ", "before", x->before);
+        json_kx(f, ", ", "max_abs", x->max_abs);
         fprintf(f, ", \"checked\": %s}", x->skip ? "false" : "true");
     }
     fprintf(f, "%s]\n}\n", s->nexpect ? "\n  " : "");

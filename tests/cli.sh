@@ -47,6 +47,17 @@ expect 1 "bound on a column" "$cfii" run "$src/scenarios/example1.yaml" -o - -q 
 
 expect 0 "check" "$cfii" check "$src/scenarios/example1.yaml"
 grep -q "is valid" "$dir/out" && ok || bad "check output: $(cat "$dir/out")"
+# check --json: the values cfii uses, each as the number itself (what the
+# plot scripts draw): muparser's log is ln, 1/3 is not 0.3333333333.
+expect 0 "check --json" "$cfii" check "$src/scenarios/example1.yaml" --json - \
+    --set 'expect.0.max_abs=log(100)' --set 'time.end=1/3' --set expect.0.after=0
+python3 -c '
+import json, math, sys
+d = json.load(open(sys.argv[1]))
+assert d["expect"][0]["max_abs"] == math.log(100), d["expect"][0]
+assert d["t_end"] == 1 / 3 and d["expect"][0]["before"] == 1 / 3, d["t_end"]
+assert d["limits"] == {"s1.u": 80, "s1.v": 80, "s2.u": 170, "s2.v": 170}, d["limits"]
+' "$dir/out" && ok || bad "check --json: $(cat "$dir/out")"
 expect 0 "help" "$cfii" --help
 grep -q "Exit status" "$dir/out" && ok || bad "help text"
 expect 0 "version" "$cfii" --version
