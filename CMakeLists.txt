@@ -306,8 +306,14 @@ install(FILES scenarios/example1.yaml scenarios/example1_nussbaum.yaml scenarios
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scenarios)
 install(PROGRAMS scripts/plot.py scripts/plot-sweep.py scripts/check_bounds.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
-install(FILES scripts/cfiiplot.py scripts/cfiiscenario.py scripts/requirements.txt
+install(FILES scripts/cfiiplot.py scripts/requirements.txt
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
+# The plot scripts ask the installed cfii (cfii check --json) for a
+# scenario's limits and bounds: cfii-bindir holds the way from their folder
+# to PREFIX/bin, as the wrappers hold theirs to the data.
+file(RELATIVE_PATH SCRIPTS_TO_BIN ${CMAKE_INSTALL_FULL_DATADIR}/cfii/scripts ${CMAKE_INSTALL_FULL_BINDIR})
+file(WRITE ${PROJECT_BINARY_DIR}/wrappers/cfii-bindir "${SCRIPTS_TO_BIN}\n")
+install(FILES ${PROJECT_BINARY_DIR}/wrappers/cfii-bindir DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
 install(PROGRAMS scripts/slurm/submit.sh scripts/slurm/sweep.sbatch scripts/slurm/merge.sbatch
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/slurm)
 file(RELATIVE_PATH WRAPPER_REL ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR})

@@ -6,20 +6,40 @@ import csv
 import json
 import math
 import os
+import shutil
+import subprocess
 import sys
 
-try:
-    import matplotlib
-    import numpy  # noqa: F401
-except ImportError as e:
+
+def _missing(e):
     sys.exit(f"cfii: the plot scripts need matplotlib and numpy, which {sys.executable} lacks "
              f"({e}). Install Debian's python3-matplotlib, or make a venv: python3 -m venv DIR; "
              "DIR/bin/pip install -r requirements.txt (beside this script); then run with "
              "that Python (the installed cfii-plot: CFII_PYTHON=DIR/bin/python).")
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+
+try:
+    import numpy as np
+except ImportError as e:
+    _missing(e)
+
+matplotlib = plt = None
+
+
+def mpl():
+    """matplotlib.pyplot, imported when the first figure is made: what a
+    script refuses, it refuses before that (half a second)."""
+    global matplotlib, plt
+    if plt is None:
+        try:
+            import matplotlib as mp
+            mp.use("Agg")
+            import matplotlib.pyplot as pp
+        except ImportError as e:
+            _missing(e)
+        matplotlib, plt = mp, pp
+    return plt
+
 
 WIDTH_IN, HEIGHT_IN, DPI = 8.0, 6.0, 150  # every figure: 1200 x 900 pixels
 
@@ -63,7 +83,7 @@ class Run:
 
 
 def figure(rows, cols, title):
-    fig, axes = plt.subplots(rows, cols, figsize=(WIDTH_IN, HEIGHT_IN), dpi=DPI, squeeze=False)
+    fig, axes = mpl().subplots(rows, cols, figsize=(WIDTH_IN, HEIGHT_IN), dpi=DPI, squeeze=False)
     fig.suptitle(title, fontsize=11)
     for ax in axes.flat:
         ax.grid(True, alpha=0.3)
@@ -104,7 +124,7 @@ def panels(n, title, size=None, dpi=DPI, sharex=True):
     matplotlib's constrained layout: 8 x 6 in for up to 3 panels, 2 in more
     per panel after that; size (W, H) in inches overrides."""
     w, h = size or (WIDTH_IN, max(HEIGHT_IN, 2.0 * n))
-    fig, axes = plt.subplots(n, 1, figsize=(w, h), dpi=dpi, squeeze=False, sharex=sharex,
+    fig, axes = mpl().subplots(n, 1, figsize=(w, h), dpi=dpi, squeeze=False, sharex=sharex,
                              layout="constrained")
     if title:
         fig.suptitle(title, fontsize=11)
@@ -194,7 +214,9 @@ PROG = "plot"  # the script's name in messages; plot-sweep.py sets its own
 
 
 def fail(msg):
-    sys.exit(f"cfii {PROG}: {msg}")
+    """A usage error or something the script cannot use: one line, exit 2."""
+    print(f"cfii {PROG}: {msg}", file=sys.stderr)
+    sys.exit(2)
 
 
 def warn(msg):
@@ -269,7 +291,7 @@ def finish(fig, a, extra):
 def add_ref_args(ap):
     ap.add_argument("--scenario", metavar="FILE",
                     help="the scenario the CSV came from: draw its input limits "
-                    "and expect bounds")
+                    "and expect bounds, as cfii resolves them (cfii check --json)")
     ap.add_argument("--set", "-S", action="append", default=[], metavar="PATH=VALUE",
                     help="cfii's override of a scenario value (with --scenario)")
     ap.add_argument("--limit", action="append", default=[], metavar="COLUMN=UM",
@@ -305,29 +327,140 @@ def parse_bound(text):
     return col, after, before, b
 
 
-def refs(a, sets=(), varying=()):
-    """{column: uM} and [(column, after, before, B)] from --scenario (with
-    sets, then --set), --limit and --bound (these replace the scenario's for
-    the same column). varying: the paths a sweep varies; a warning when the
-    limits or bounds depend on one of them."""
-    import cfiiscenario
+# ------------------------------------------------------------------------
+# The scenario's limits and bounds, as cfii resolves them: `cfii check
+# --json -`, never a reading of the scenario here.
+
+HERE = os.path.dirname(os.path.realpath(__file__))
+MAX_COMPARED = 20  # the most swept points whose limits and bounds are compared
+
+
+def _runnable(path):
+    return os.path.isfile(path) and os.access(path, os.X_OK)
+
+
+def find_cfii():
+    """The cfii to ask: $CFII; else the installed one (these scripts in
+    PREFIX/share/cfii/scripts, whose file cfii-bindir, written by cmake
+    --install, holds the way from here to PREFIX/bin); else the source
+    tree's build/cfii; else cfii on the PATH."""
+    env = os.environ.get("CFII")
+    if env:
+        return env
+    try:
+        with open(os.path.join(HERE, "cfii-bindir")) as f:
+            installed = os.path.join(HERE, f.read().strip(), "cfii")
+        if _runnable(installed):
+            return os.path.normpath(installed)
+    except (OSError, UnicodeDecodeError):
+        pass
+    built = os.path.join(os.path.dirname(HERE), "build", "cfii")
+    if _runnable(built):
+        return built
+    found = shutil.which("cfii")
+    if found:
+        return found
+    fail("--scenario needs cfii, which is neither $CFII, installed beside these scripts, "
+         f"{built} nor on the PATH (set CFII=/path/to/cfii)")
+
+
+def _message(stderr):
+    """cfii's error line (not its warnings) without its 'cfii: '."""
+    lines = [ln.strip() for ln in stderr.decode("utf-8", "replace").splitlines() if ln.strip()]
+    errors = [ln for ln in lines if ln.startswith("cfii: ") and ": warning: " not in ln]
+    line = (errors or lines or [""])[0]
+    return line[len("cfii: "):] if line.startswith("cfii: ") else line
+
+
+def cfii_check(scenario, sets):
+    """What `cfii check SCENARIO --set ...` resolves the scenario to (its JSON
+    as a dict), or a str: why it could not."""
+    cfii = find_cfii()
+    cmd = [cfii, "check", "--json", "-"] + [x for s in sets for x in ("--set", s)] + ["--", scenario]
+    try:
+        p = subprocess.run(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE)
+    except OSError as e:
+        fail(f"cannot run cfii ({cfii}): {e.strerror}")
+    if p.returncode < 0:
+        return f"{cfii} check ended by signal {-p.returncode}"
+    if p.returncode != 0:
+        return _message(p.stderr) or f"{cfii} check failed (exit {p.returncode}) without a message"
+    try:
+        data = json.loads(p.stdout)
+        limits = {str(k): float(v) for k, v in data["limits"].items() if v is not None}
+        bounds = []
+        for e in data["expect"]:
+            if e["max_abs"] is None:
+                continue  # no bound to draw
+            after = -math.inf if e["after"] is None else float(e["after"])
+            before = math.inf if e["before"] is None else float(e["before"])
+            bounds.append((str(e["signal"]), after, before, float(e["max_abs"])))
+    except (ValueError, KeyError, TypeError, AttributeError):
+        fail(f"{cfii} check --json gave no resolved scenario (is it cfii 0.1.0 or later?)")
+    return {"limits": limits, "bounds": bounds}
+
+
+def _differences(results, cols):
+    """What differs between the resolved scenarios results (for the columns
+    cols): 'limit of s1.u: 60 to 80', 'bound on s1.e: max_abs 0.01 to 0.03'."""
+    out = []
+    for c in cols:
+        vals = sorted({r["limits"].get(c, math.nan) for r in results}, key=str)
+        if len(vals) > 1:
+            fin = [v for v in vals if not math.isnan(v)]
+            out.append(f"limit of {c}: " + (f"{min(fin):g} to {max(fin):g}" if fin else "varies")
+                       + (", or none" if len(fin) < len(vals) else ""))
+        bnds = {tuple(b for b in r["bounds"] if b[0] == c) for r in results}
+        if len(bnds) > 1:
+            sizes = {b[3] for bs in bnds for b in bs}
+            out.append(f"bound on {c}: " + (f"max_abs {min(sizes):g} to {max(sizes):g}"
+                                            if len(sizes) > 1 else "its window"))
+    return out
+
+
+def refs(a, sets=(), points=(), cols=()):
+    """{column: uM} and [(column, after, before, B)] from --scenario as cfii
+    resolves it (with sets, then --set), --limit and --bound (these replace
+    the scenario's for the same column). points: a sweep's runs drawn, each
+    its swept assignments (PATH=VALUE); when the limits or bounds of the
+    columns cols differ between them (cfii asked for at most MAX_COMPARED
+    distinct points), a warning."""
     limits, bounds = {}, []
     if a.set and not a.scenario:
         fail("--set needs --scenario")
-    if a.scenario:
-        try:
-            limits, bounds, depends = cfiiscenario.read(a.scenario, list(sets) + a.set)
-        except cfiiscenario.ScenarioError as e:
-            fail(f"--scenario: {e} (give the values with --limit COLUMN=UM and --bound "
-                 "COLUMN=B@AFTER:BEFORE instead)")
-        hit = [v for v in varying if any(v == d or v.startswith(d + ".") for d in depends)]
-        if hit:
-            warn(f"the sweep varies {', '.join(hit)}, which the limits or bounds depend on: "
-                 "the lines drawn are the scenario's (with the sweep's --set)")
-    for text in a.limit:
-        col, um = parse_limit(text)
-        limits[col] = um
+    hand = [parse_limit(t) for t in a.limit]
     given = [parse_bound(t) for t in a.bound]
+    if a.scenario:
+        got = cfii_check(a.scenario, list(sets) + a.set)
+        if isinstance(got, str):
+            fail(got)
+        limits, bounds = got["limits"], got["bounds"]
+        cols = [c for c in cols if c not in {h[0] for h in hand} | {b[0] for b in given}]
+        distinct = list(dict.fromkeys(tuple(p) for p in points))
+        if cols and len(distinct) > 1:
+            picked = distinct
+            if len(distinct) > MAX_COMPARED:  # spread over the runs' order
+                picked = [distinct[round(i * (len(distinct) - 1) / (MAX_COMPARED - 1))]
+                          for i in range(MAX_COMPARED)]
+            results = []
+            for pt in picked:
+                r = cfii_check(a.scenario, list(sets) + list(pt))
+                if isinstance(r, str):
+                    warn(f"the runs with {', '.join(pt)}: {r}")
+                else:
+                    results.append(r)
+            of = ([f"compared at {len(picked)} of the {len(distinct)} swept points drawn "
+                   f"(at most {MAX_COMPARED} are)"] if len(picked) < len(distinct) else [])
+            diff = _differences(results, cols)
+            if diff:
+                warn(f"the runs drawn differ in their limits or bounds ({'; '.join(diff + of)}): "
+                     "the lines drawn are the scenario's with the sweep's --set"
+                     + (" and --set" if a.set else ""))
+            elif of:
+                warn(f"the runs drawn have the same limits and bounds ({of[0]})")
+    for col, um in hand:
+        limits[col] = um
     cols = {b[0] for b in given}
     return limits, [b for b in bounds if b[0] not in cols] + given
 

@@ -23,9 +23,10 @@ are combined by --stat (default median). band: the median and the
 --percentiles band of each signal over t across the runs whose CSV the
 sweep kept (cfii sweep --keep-csv: OUTDIR/runs/ID.csv), one band per value of
 --by, one panel per signal; --scenario draws the limits and bounds as
-plot.py does (with the sweep's own --set overrides from sweep.def). Runs
-whose status is not ok are left out (and counted) unless --all; --where
-keeps only the runs with PATH=VALUE.
+plot.py does (with the sweep's own --set overrides from sweep.def), and
+warns when they differ between the runs drawn (cfii asked at up to 20 of
+their swept points). Runs whose status is not ok are left out (and counted)
+unless --all; --where keeps only the runs with PATH=VALUE.
 """
 import argparse
 import csv
@@ -68,6 +69,21 @@ class Sweep:
         self.rows = [dict(zip(self.header, r)) for r in rows[1:] if r]
         if not self.rows:
             fail(f"{self.path} has no runs")
+
+    def sets(self):
+        """The sweep's own --set assignments, from OUTDIR/sweep.def."""
+        path = os.path.join(self.dir, "sweep.def")
+        try:
+            with open(path, encoding="utf-8") as f:
+                return [ln[4:].rstrip("\n") for ln in f if ln.startswith("set=")]
+        except FileNotFoundError:
+            warn(f"no {path}: the limits and bounds drawn are the scenario's without the "
+                 "sweep's --set")
+            return []
+        except OSError as e:
+            fail(f"{path}: {e.strerror}")
+        except UnicodeDecodeError:
+            fail(f"{path}: not UTF-8 text, not a sweep.def")
 
     def keep(self, everything, where):
         """The rows to plot, status ok (unless everything) and every --where,
@@ -231,6 +247,7 @@ def heat(sw, rows, a):
     if a.log:
         if not (zm.compressed() > 0).all():
             fail(f"--log: {m} has values <= 0")
+        cfiiplot.mpl()
         norm = cfiiplot.matplotlib.colors.LogNorm()
     mesh = ax.pcolormesh(np.arange(len(xs) + 1) - 0.5, np.arange(len(ys) + 1) - 0.5, zm,
                          cmap="viridis", norm=norm, shading="flat", gid=f"heat:{m}")
@@ -292,13 +309,9 @@ def band(sw, rows, a):
     if missing:
         warn(f"no CSV of {len(missing)} of {len(rows)} runs ({', '.join(missing[:5])}"
              f"{', ...' if len(missing) > 5 else ''}); left out")
-    sets = []
-    try:
-        with open(os.path.join(sw.dir, "sweep.def")) as f:
-            sets = [ln[4:].rstrip("\n") for ln in f if ln.startswith("set=")]
-    except OSError:
-        pass
-    limits, bounds = cfiiplot.refs(a, sets, sw.swept)
+    sets = sw.sets() if a.scenario else []
+    drawn = [[f"{p}={r[p]}" for p in sw.swept] for r in rows if r["run"] in runs]
+    limits, bounds = cfiiplot.refs(a, sets, drawn, a.signal)
     # One time grid: the longest run's; a run that ends earlier has no value after its end.
     first = max(runs.values(), key=lambda r: len(r["t"]))
     t = first["t"]

@@ -9,11 +9,13 @@ share the horizontal axis, with the input limits and the expect bounds.
                     [--x COLUMN] [--title TEXT] [--dpi N] [--size WxH] [--no-pdf]
                     [--dump-data FILE.json]
 
-The COLUMNs are the first panel, each --panel one more. --scenario reads the
-input limits (drawn at +-uM on every panel that shows S.u or S.v of a
-subsystem S) and the expect bounds (+-max_abs over [after, before]) from
-the scenario, with cfii's --set overrides; --limit and --bound add to them
-or replace them. The output's extension chooses its format; a PNG is also
+The COLUMNs are the first panel, each --panel one more. --scenario draws the
+input limits (at +-uM on every panel that shows S.u or S.v of a subsystem
+S) and the expect bounds (+-max_abs over [after, before]) that cfii resolves
+the scenario to, with the --set overrides: `cfii check --json`, of $CFII,
+else the cfii installed beside this script, else the source tree's
+build/cfii, else cfii on the PATH. --limit and --bound add to them or
+replace them. The output's extension chooses its format; a PNG is also
 written as a PDF beside it unless --no-pdf (default OUT: the CSV's name
 with .png).
 """

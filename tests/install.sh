@@ -15,7 +15,7 @@ expect 0 "cmake --install" cmake --install "$build" --prefix "$prefix"
 for f in bin/cfii bin/cfii-plot bin/cfii-plot-sweep bin/cfii-check-bounds bin/cfii-slurm-submit \
     share/man/man1/cfii.1 share/cfii/scenarios/example1.yaml share/cfii/scenarios/example1_nussbaum.yaml \
     share/cfii/scenarios/example2_usv.yaml share/cfii/scripts/plot.py share/cfii/scripts/cfiiplot.py \
-    share/cfii/scripts/plot-sweep.py share/cfii/scripts/cfiiscenario.py \
+    share/cfii/scripts/plot-sweep.py share/cfii/scripts/cfii-bindir \
     share/cfii/scripts/check_bounds.py share/cfii/slurm/sweep.sbatch share/cfii/slurm/merge.sbatch \
     share/cfii/slurm/submit.sh; do
     [ -f "$prefix/$f" ] && ok || bad "not installed: $f"
@@ -76,6 +76,12 @@ used_from() {
             cfii-plot example1.csv --panel s1.u,s2.u --scenario "$p/share/cfii/scenarios/example1.yaml" \
             -o u.svg
         [ -s u.svg ] && ok || bad "cfii-plot wrote no u.svg"
+        # The installed plot.py, run by hand (no wrapper, no CFII, no cfii on
+        # the PATH), asks the installed cfii for the limits.
+        expect 0 "the installed plot.py" env -u CFII PATH=/nonexistent "$py" \
+            "$p/share/cfii/scripts/plot.py" example1.csv --panel s1.u \
+            --scenario "$p/share/cfii/scenarios/example1.yaml" -o d.svg --dump-data d.json
+        grep -q '"limit:s1.u:+"' d.json && ok || bad "the installed plot.py drew no limit"
         expect 0 "a sweep" cfii sweep "$p/share/cfii/scenarios/example1.yaml" -d sw -q \
             --set time.end=1 --grid controller.defaults.k=4,5
         expect 0 "cfii-plot-sweep" env CFII_PYTHON="$py" cfii-plot-sweep line sw --metric s1.iae -o k.png

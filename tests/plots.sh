@@ -7,10 +7,16 @@
 # lines, the input limits at +-uM, the expect bounds at +-max_abs over their
 # windows, a sweep's metric per point, a Monte Carlo band's median and
 # percentiles, the runs that did not end ok left out.
+# The limits and bounds are cfii's own (cfii check --json): an expression
+# (log is muparser's ln), a file with a byte-order mark, a sweep whose runs
+# differ in them (warned, cfii asked at most 21 times), cfii's refusal as
+# one line.
 #   tests/plots.sh CFII SOURCE_DIR
 set -u
 . "$(dirname "$0")/lib.sh"
 start_test "$@"
+cfii=$(readlink -f "$cfii")
+export CFII="$cfii" # the scripts ask this cfii, the one under test
 py="$src/.venv/bin/python"
 if [ ! -x "$py" ]; then
     bad "no $py: run scripts/setup-debian.sh"
@@ -60,11 +66,90 @@ grep -q "left out 2 of 4 runs whose status is not ok (solver failure: 2)" "$dir/
 sweep band "$dir/swf" --all --signal s1.e -o "$dir/fig/band-all.svg" --dump-data "$dir/band-all.json"
 grep -q "left out" "$dir/err" && bad "band --all left runs out: $(cat "$dir/err")" || ok
 
+# The limits and bounds drawn are cfii's (cfii check --json). An expect
+# bound of log(100): muparser's log is ln, 4.605..., not log10's 2.
+sed 's/max_abs: 0.02}/max_abs: log(100)}/' "$ex1" >"$dir/log.yaml"
+grep -q "max_abs: log(100)}" "$dir/log.yaml" && ok || bad "no log(100) in log.yaml"
+# A scenario that begins with a UTF-8 byte-order mark.
+{ printf '\357\273\277'; cat "$ex1"; } >"$dir/bom.yaml"
+plot "$dir/csv/short.csv" --panel s1.u,s2.u --scenario "$dir/bom.yaml" -o "$dir/fig/bom.svg" \
+    --dump-data "$dir/bom.json"
+# cfii refuses the scenario: its message in one line, exit 2.
+# refused WANT COMMAND...: exit 2, one line on stderr that matches WANT.
+refused() {
+    local want=$1
+    shift
+    "$@" >"$dir/out" 2>"$dir/err"
+    local rc=$?
+    [ "$rc" = 2 ] && [ "$(wc -l <"$dir/err")" = 1 ] && grep -q -- "$want" "$dir/err" && ok ||
+        bad "${*:2}: exit $rc, want 2 and one line with '$want': $(head -c 600 "$dir/err")"
+}
+refused "^cfii plot: --set plant=5: plant must be a mapping" "$py" "$src/scripts/plot.py" \
+    "$dir/csv/short.csv" s1.e --scenario "$ex1" --set plant=5 -o "$dir/x.png"
+refused "^cfii plot-sweep: --set plant=5: plant must be a mapping" "$py" "$src/scripts/plot-sweep.py" \
+    band "$dir/sweep" --signal s1.e --scenario "$ex1" --set plant=5 -o "$dir/x.png"
+printf 'plant: {states: [}\n' >"$dir/broken.yaml"
+refused "^cfii plot: $dir/broken.yaml:1:" "$py" "$src/scripts/plot.py" "$dir/csv/short.csv" s1.e \
+    --scenario "$dir/broken.yaml" -o "$dir/x.png"
+refused "^cfii plot: .*nosuch.yaml" "$py" "$src/scripts/plot.py" "$dir/csv/short.csv" s1.e \
+    --scenario "$dir/nosuch.yaml" -o "$dir/x.png"
+[ ! -e "$dir/x.png" ] && ok || bad "a figure written though the scenario was refused"
+# Which cfii: $CFII; else the source tree's build/cfii (the installed one:
+# tests/install.sh); else cfii on the PATH; else a message. The cfii found
+# here refuses, and says which it is.
+mkdir -p "$dir/tree/build" "$dir/pathbin"
+cp -r "$src/scripts" "$dir/tree/scripts"
+for where in pathbin tree/build; do
+    printf '#!/bin/sh\necho "cfii: this is %s/cfii" >&2\nexit 3\n' "$where" >"$dir/$where/cfii.sh"
+    chmod +x "$dir/$where/cfii.sh"
+done
+args=("$dir/csv/short.csv" s1.u --scenario "$ex1" -o "$dir/x.png")
+refused "^cfii plot: --scenario needs cfii, which is neither" env -u CFII PATH=/nonexistent \
+    "$py" "$dir/tree/scripts/plot.py" "${args[@]}"
+refused "^cfii plot: cannot run cfii ($dir/nosuch): No such file" env CFII="$dir/nosuch" \
+    "$py" "$dir/tree/scripts/plot.py" "${args[@]}"
+mv "$dir/pathbin/cfii.sh" "$dir/pathbin/cfii"
+refused "^cfii plot: this is pathbin/cfii$" env -u CFII PATH="$dir/pathbin" \
+    "$py" "$dir/tree/scripts/plot.py" "${args[@]}"
+mv "$dir/tree/build/cfii.sh" "$dir/tree/build/cfii"
+refused "^cfii plot: this is tree/build/cfii$" env -u CFII PATH="$dir/pathbin" \
+    "$py" "$dir/tree/scripts/plot.py" "${args[@]}"
+refused "^cfii plot: this is pathbin/cfii$" env CFII="$dir/pathbin/cfii" \
+    "$py" "$dir/tree/scripts/plot.py" "${args[@]}"
+plot "$dir/csv/short.csv" --panel s1.e --scenario "$dir/log.yaml" --set expect.0.after=1 \
+    -o "$dir/fig/log.svg" --dump-data "$dir/log.json"
+
+# A sweep whose limit of s1.u, 60 + 20 theta1, varies with its random
+# theta1: a warning that names it (not s2.u's, which does not vary), cfii
+# asked 21 times: for the lines drawn and at 20 of the 25 points.
+expect 0 "sweep of the limit" "$cfii" sweep "$ex1" -d "$dir/swl" --set time.end=0.2 \
+    --set 'plant.inputs.u1.limit=60+20*theta1' --random parameters.theta1=0.5:1.5 --samples 25 \
+    --seed 3 --keep-csv -q
+printf '#!/bin/sh\necho "$*" >>"%s"\nexec "%s" "$@"\n' "$dir/calls" "$cfii" >"$dir/counting-cfii"
+chmod +x "$dir/counting-cfii"
+CFII="$dir/counting-cfii" sweep band "$dir/swl" --signal s1.u --signal s2.u --scenario "$ex1" \
+    -o "$dir/fig/band-limit.svg" --dump-data "$dir/band-limit.json"
+grep -q "the runs drawn differ in their limits or bounds (limit of s1.u: [0-9.]* to [0-9.]*; compared at 20 of the 25 swept points drawn (at most 20 are))" "$dir/err" &&
+    [ "$(wc -l <"$dir/err")" = 1 ] && ok || bad "band over a varying limit: $(cat "$dir/err")"
+[ "$(wc -l <"$dir/calls")" = 21 ] && ok || bad "cfii asked $(wc -l <"$dir/calls") times, want 21"
+grep -qF -- "--set time.end=0.2 --set plant.inputs.u1.limit=60+20*theta1 -- $ex1" "$dir/calls" && ok ||
+    bad "the lines' cfii check: $(head -n 1 "$dir/calls")"
+# --limit replaces the varying one: nothing differs (and it says how much it compared).
+sweep band "$dir/swl" --signal s1.u --signal s2.u --scenario "$ex1" --limit s1.u=70 \
+    -o "$dir/fig/band-hand.svg"
+grep -qx "cfii plot-sweep: the runs drawn have the same limits and bounds (compared at 20 of the 25 swept points drawn (at most 20 are))" "$dir/err" &&
+    ok || bad "band with --limit: $(cat "$dir/err")"
+# One run (--where): nothing to compare.
+theta=$(sed -n 2p "$dir/swl/summary.csv" | cut -d, -f2)
+rm -f "$dir/calls"
+CFII="$dir/counting-cfii" sweep band "$dir/swl" --signal s1.u --scenario "$ex1" \
+    --where "parameters.theta1=$theta" -o "$dir/fig/band-one.svg"
+[ ! -s "$dir/err" ] && [ "$(wc -l <"$dir/calls")" = 1 ] && ok ||
+    bad "band of one run: $(cat "$dir/err"), $(wc -l <"$dir/calls") calls"
+
 "$py" - "$dir" "$cfii" "$src" >"$dir/checks" 2>&1 <<'PY'
 import csv, json, math, os, statistics, subprocess, sys
 d, cfii, src = sys.argv[1:]
-sys.path.insert(0, os.path.join(src, "scripts"))
-import cfiiscenario  # noqa: E402
 
 def check(cond, what):
     print("ok" if cond else f"FAIL: {what}")
@@ -143,17 +228,18 @@ check(lo <= min(shown) and hi >= max(shown) and hi - lo < 1.2 * (max(shown) - mi
 with open(os.path.join(d, "fig", "zoom.pdf"), "rb") as f:
     check(f.read(5) == b"%PDF-", "zoom.pdf is not PDF")
 
-# The scenario reader against cfii: the expect bounds of the installed
-# scenarios as cfii's summary reports them.
-for name in ("example1", "example1_nussbaum", "example2_usv"):
-    path = os.path.join(src, "scenarios", name + ".yaml")
-    js = os.path.join(d, name + ".json")
-    subprocess.run([cfii, "run", path, "-q", "--set", "time.end=0.1", "-o", os.devnull,
-                    "--summary", js], stderr=subprocess.DEVNULL)
-    with open(js) as f:
-        theirs = [(e["signal"], e["after"], e["max_abs"]) for e in json.load(f)["expect"]]
-    ours = [(s, a, b) for s, a, _, b in cfiiscenario.read(path)[1]]
-    check(ours == theirs, f"{name}: the reader's bounds {ours}, cfii's {theirs}")
+# log(100) is ln 100; the byte-order mark does not hide the limits.
+ls = lines(load("log.json")["axes"][0])
+check(ls.get("bound:s1.e:+", {}).get("y") == [math.log(100)] * 2
+      and ls.get("bound:s1.e:-", {}).get("y") == [-math.log(100)] * 2,
+      f"log(100): {ls.get('bound:s1.e:+')}")
+ls = lines(load("bom.json")["axes"][0])
+check(all(ls.get(f"limit:{c}:{s}", {}).get("y") == [v, v] for c, um in (("s1.u", 80.0), ("s2.u", 170.0))
+          for s, v in (("+", um), ("-", -um))), f"the BOM scenario's limits: {sorted(ls)}")
+# A sweep's limit varying with theta1: the lines drawn are the scenario's
+# with the sweep's --set (theta1 = 1: 80).
+ls = lines(load("band-limit.json")["axes"][0])
+check(ls.get("limit:s1.u:+", {}).get("y") == [80.0, 80.0], f"band's limit: {ls.get('limit:s1.u:+')}")
 
 # plot-sweep.py line: per eps, the metric against k, each point its run's.
 rows = summary(os.path.join(d, "sweep", "summary.csv"))
