@@ -306,7 +306,7 @@ install(FILES scenarios/example1.yaml scenarios/example1_nussbaum.yaml scenarios
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scenarios)
 install(PROGRAMS scripts/plot.py scripts/plot-sweep.py scripts/check_bounds.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
-install(FILES scripts/cfiiplot.py scripts/requirements.txt
+install(FILES scripts/cfiiplot.py scripts/cfiicsv.py scripts/requirements.txt
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
 # The plot scripts ask the installed cfii (cfii check --json) for a
 # scenario's limits and bounds: cfii-bindir holds the way from their folder

@@ -2,13 +2,17 @@
 one figure style, saving every figure (paper_figures.py: as PNG and PDF;
 plot.py and plot-sweep.py: in the format of the output's extension), and
 the plotted data as JSON."""
-import csv
 import json
 import math
 import os
 import shutil
 import subprocess
 import sys
+import warnings
+
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+import cfiicsv  # noqa: E402
+from cfiicsv import shown  # noqa: E402
 
 
 def _missing(e):
@@ -18,17 +22,27 @@ def _missing(e):
              "that Python (the installed cfii-plot: CFII_PYTHON=DIR/bin/python).")
 
 
-try:
-    import numpy as np
-except ImportError as e:
-    _missing(e)
+class _Numpy:
+    """numpy, imported when first used: what a script refuses (a file, an
+    option), it refuses before numpy and matplotlib are imported (half a
+    second)."""
 
+    def __getattr__(self, name):
+        global np
+        try:
+            import numpy
+        except ImportError as e:
+            _missing(e)
+        np = numpy
+        return getattr(numpy, name)
+
+
+np = _Numpy()
 matplotlib = plt = None
 
 
 def mpl():
-    """matplotlib.pyplot, imported when the first figure is made: what a
-    script refuses, it refuses before that (half a second)."""
+    """matplotlib.pyplot, imported when the first figure is made."""
     global matplotlib, plt
     if plt is None:
         try:
@@ -38,48 +52,111 @@ def mpl():
         except ImportError as e:
             _missing(e)
         matplotlib, plt = mp, pp
+        # Text as given: a column or title with $ is no TeX to parse (and fail on).
+        mp.rcParams["text.parse_math"] = False
+        warnings.showwarning = _warning
     return plt
+
+
+def _warning(message, category, filename, lineno, file=None, line=None):
+    """matplotlib's warnings in one line each, after the script's name."""
+    warn(" ".join(str(message).split()))
 
 
 WIDTH_IN, HEIGHT_IN, DPI = 8.0, 6.0, 150  # every figure: 1200 x 900 pixels
 
 
 class Run:
-    """The columns of one CSV file, by name."""
+    """The columns of one CSV file, by name (the first of a name), each read
+    as numbers when it is first used: another column need not be numbers.
+    A file it cannot use: one line (fail), exit 2."""
 
     def __init__(self, path, partial=False):
         """partial: the CSV of a run that did not end (OUT.partial), whose
         last row may be cut short: such a row is left out."""
         self.path = path
         try:
-            with open(path, newline="") as f:
-                rows = list(csv.reader(f))
-        except OSError as e:
-            sys.exit(f"cfii plot: cannot read {path}: {e.strerror}")
-        if partial and len(rows) > 1:
+            rows = list(cfiicsv.Reader(path))
+        except cfiicsv.CSVError as e:
+            fail(str(e))
+        if not rows:
+            fail(f"{shown(path, 400)}: empty, no header row")
+        self.names = rows[0][1]
+        body = rows[1:]
+        if partial and body and not self._whole(body[-1][1]):
+            body.pop()
+        if not body:
+            fail(f"{shown(path, 400)}: a header but no data rows")
+        for line, row in body:
             try:
-                if len(rows[-1]) != len(rows[0]):
-                    raise ValueError
-                [float(v) for v in rows[-1]]
-            except ValueError:
-                rows.pop()
-        if len(rows) < 2:
-            sys.exit(f"cfii plot: {path} has no data rows")
-        self.names = rows[0]
+                cfiicsv.check_width(path, self.names, line, row)
+            except cfiicsv.CSVError as e:
+                fail(str(e))
+        self.lines = [line for line, _ in body]
+        self.rows = [row for _, row in body]
+        self.index = {}
+        for i, n in enumerate(self.names):
+            self.index.setdefault(n, i)
+        self.cols = {}
+
+    def _whole(self, row):
         try:
-            data = np.array(rows[1:], dtype=float)
+            [float(v) for v in row]
         except ValueError:
-            sys.exit(f"cfii plot: {path} has a value that is not a number")
-        self.cols = {n: data[:, i] for i, n in enumerate(self.names)}
+            return False
+        return len(row) == len(self.names)
+
+    def __len__(self):
+        return len(self.rows)
 
     def __getitem__(self, name):
+        if name not in self.index:
+            fail(f"{shown(self.path, 400)} has no column '{shown(name)}' "
+                 f"(columns: {cfiicsv.columns(self.names)})")
         if name not in self.cols:
-            sys.exit(f"cfii plot: {self.path} has no column '{name}' "
-                     f"(columns: {', '.join(self.names[:12])}{', ...' if len(self.names) > 12 else ''})")
+            i = self.index[name]
+            try:
+                self.cols[name] = np.array([float(r[i]) for r in self.rows])
+            except ValueError:
+                for line, r in zip(self.lines, self.rows):
+                    try:
+                        cfiicsv.number(self.path, line, name, r[i])
+                    except cfiicsv.CSVError as e:
+                        fail(str(e))
         return self.cols[name]
 
     def has(self, name):
-        return name in self.cols
+        return name in self.index
+
+    def times(self, name="t"):
+        """The column name, which must be finite and never decrease (a time
+        to interpolate over)."""
+        t = self[name]
+        bad = np.flatnonzero(~np.isfinite(t))
+        if len(bad):
+            fail(f"{shown(self.path, 400)}:{self.lines[bad[0]]}: {shown(name)} is {t[bad[0]]}, "
+                 "not a time")
+        back = np.flatnonzero(np.diff(t) < 0)
+        if len(back):
+            fail(f"{shown(self.path, 400)}:{self.lines[back[0] + 1]}: {shown(name)} goes back "
+                 f"({t[back[0]]:g}, then {t[back[0] + 1]:g})")
+        return t
+
+    def span(self, name):
+        """(lo, hi) of the finite values of the column name, the range to
+        draw over: one sample, no finite value or one value are refused."""
+        x = self[name]
+        if len(x) == 1:
+            fail(f"{shown(self.path, 400)}: one sample ({shown(name)} = {x[0]:g}): a plot needs "
+                 "two or more")
+        fin = x[np.isfinite(x)]
+        if not len(fin):
+            fail(f"{shown(self.path, 400)}: {shown(name)} has no finite value")
+        lo, hi = float(fin.min()), float(fin.max())
+        if lo == hi:
+            fail(f"{shown(self.path, 400)}: {shown(name)} is {lo:g} in every sample: no range "
+                 "to draw over")
+        return lo, hi
 
 
 def figure(rows, cols, title):
@@ -124,6 +201,8 @@ def panels(n, title, size=None, dpi=DPI, sharex=True):
     matplotlib's constrained layout: 8 x 6 in for up to 3 panels, 2 in more
     per panel after that; size (W, H) in inches overrides."""
     w, h = size or (WIDTH_IN, max(HEIGHT_IN, 2.0 * n))
+    if not size:
+        check_size(w, h, dpi, f"{n} panels make the figure {h:g} in high")
     fig, axes = mpl().subplots(n, 1, figsize=(w, h), dpi=dpi, squeeze=False, sharex=sharex,
                              layout="constrained")
     if title:
@@ -144,8 +223,8 @@ def legend_outside(ax):
 def output_path(out, prog):
     ext = os.path.splitext(out)[1].lower()
     if ext not in FORMATS:
-        sys.exit(f"cfii {prog}: {out}: the output's extension chooses its format, one of "
-                 f"{', '.join(FORMATS)}")
+        fail(f"{shown(out, 400)}: the output's extension chooses its format, one of "
+             f"{', '.join(FORMATS)}")
     return ext
 
 
@@ -154,17 +233,20 @@ def write(fig, out, dpi, prog, pdf_beside=True):
     as a PDF beside it unless pdf_beside is false. Returns the paths."""
     ext = output_path(out, prog)
     d = os.path.dirname(out)
-    if d:
-        os.makedirs(d, exist_ok=True)
     paths = [out]
     if ext == ".png" and pdf_beside:
         paths.append(os.path.splitext(out)[0] + ".pdf")
+    p = out
     try:
+        if d:
+            os.makedirs(d, exist_ok=True)
         for p in paths:
             e = os.path.splitext(p)[1].lower()
             fig.savefig(p, dpi=dpi, metadata=_METADATA[e])
+    except (FileExistsError, NotADirectoryError) as err:
+        fail(f"{shown(p, 400)}: cannot write: {shown(err.filename or d, 400)} is not a folder")
     except OSError as err:
-        sys.exit(f"cfii {prog}: cannot write {err.filename or out}: {err.strerror}")
+        fail(f"{shown(err.filename or p, 400)}: cannot write: {err.strerror or err}")
     plt.close(fig)
     return paths
 
@@ -204,7 +286,7 @@ def dump(fig, path, extra=None):
             json.dump(data, f, indent=1)
             f.write("\n")
     except OSError as e:
-        sys.exit(f"cfii plot: cannot write {path}: {e.strerror}")
+        fail(f"{shown(path, 400)}: cannot write: {e.strerror or e}")
 
 
 # ------------------------------------------------------------------------
@@ -243,13 +325,23 @@ def interval(text, what):
     return lo, hi
 
 
+MIN_DPI, MIN_IN, MAX_IN, MAX_PIXELS = 10, 1, 200, 16384
+
+
+def check_size(w, h, dpi, what):
+    """A figure of w x h inches at dpi: at most MAX_PIXELS a side."""
+    if w * dpi > MAX_PIXELS or h * dpi > MAX_PIXELS:
+        fail(f"{what}: {w * dpi:.0f} x {h * dpi:.0f} pixels at --dpi {dpi:g}, more than "
+             f"{MAX_PIXELS} a side (give a smaller --size or --dpi)")
+
+
 def parse_size(text):
     w, x, h = text.lower().partition("x")
     if not x:
         fail(f"--size {text}: not WxH (inches)")
     w, h = number(w, "--size"), number(h, "--size")
-    if not (w > 0 and h > 0):
-        fail(f"--size {text}: both must be positive")
+    if not (MIN_IN <= w <= MAX_IN and MIN_IN <= h <= MAX_IN):
+        fail(f"--size {text}: each side from {MIN_IN} to {MAX_IN} inches")
     return w, h
 
 
@@ -257,22 +349,43 @@ def add_output_args(ap, what):
     ap.add_argument("-o", "--output", help="the figure to write: .png (with a .pdf beside it), "
                     f".pdf or .svg (default: {what})")
     ap.add_argument("--title", help="the figure's title")
-    ap.add_argument("--dpi", type=float, default=DPI, help=f"pixels per inch of a PNG (default {DPI})")
-    ap.add_argument("--size", metavar="WxH", help="the figure's size in inches (default 8x6)")
+    ap.add_argument("--dpi", type=float, default=DPI,
+                    help=f"pixels per inch of a PNG (default {DPI}; {MIN_DPI} or more, at most "
+                    f"{MAX_PIXELS} pixels a side)")
+    ap.add_argument("--size", metavar="WxH", help="the figure's size in inches (default 8x6; "
+                    f"{MIN_IN} to {MAX_IN} a side)")
     ap.add_argument("--no-pdf", action="store_true", help="no PDF beside a PNG")
     ap.add_argument("--dump-data", metavar="FILE.json",
                     help="also write what is drawn (per axis, each line's gid, label, x and y; "
                     "each heat map's grid) as JSON")
 
 
+def writable(path):
+    """Refuses, before anything is drawn, an output that is a folder or
+    whose folder is a file."""
+    if os.path.isdir(path):
+        fail(f"{shown(path, 400)}: cannot write: Is a directory")
+    d = os.path.dirname(os.path.abspath(path))
+    while not os.path.exists(d) and os.path.dirname(d) != d:
+        d = os.path.dirname(d)
+    if not os.path.isdir(d):
+        fail(f"{shown(path, 400)}: cannot write: {shown(d, 400)} is not a folder")
+
+
 def check_output_args(a, default):
-    if not a.dpi > 0:
-        fail("--dpi must be positive")
+    if not (math.isfinite(a.dpi) and a.dpi >= MIN_DPI):
+        fail(f"--dpi {a.dpi:g}: at least {MIN_DPI} (and at most {MAX_PIXELS} pixels a side)")
     a.output = a.output or default
     if not os.path.splitext(a.output)[1]:
         a.output += ".png"  # as plot.py always did
     output_path(a.output, PROG)
+    for path in [a.output] + ([a.dump_data] if a.dump_data else []):
+        writable(path)
     a.size = parse_size(a.size) if a.size else None
+    if a.size:
+        check_size(*a.size, a.dpi, f"--size {a.size[0]:g}x{a.size[1]:g}")
+    elif a.dpi * max(WIDTH_IN, HEIGHT_IN) > MAX_PIXELS:
+        check_size(WIDTH_IN, HEIGHT_IN, a.dpi, f"--dpi {a.dpi:g}")
 
 
 def finish(fig, a, extra):

@@ -16,7 +16,7 @@ the plane against the reference). Columns are read by name.
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 import cfiiplot  # noqa: E402
 from cfiimetrics import lowpass  # noqa: E402
 

@@ -29,19 +29,19 @@ their swept points). Runs whose status is not ok are left out (and counted)
 unless --all; --where keeps only the runs with PATH=VALUE.
 """
 import argparse
-import csv
 import glob
 import math
 import os
 import sys
 import warnings
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+import cfiicsv  # noqa: E402
 import cfiiplot  # noqa: E402
-from cfiiplot import fail, np, warn  # noqa: E402
+from cfiiplot import fail, np, shown, warn  # noqa: E402
 
 cfiiplot.PROG = "plot-sweep"
-STATS = {"median": np.median, "mean": np.mean, "min": np.min, "max": np.max}
+STATS = ("max", "mean", "median", "min")  # numpy's functions of these names
 
 
 class Sweep:
@@ -58,32 +58,42 @@ class Sweep:
         else:
             self.dir, self.path = os.path.dirname(where) or ".", where
         try:
-            with open(self.path, newline="") as f:
-                rows = list(csv.reader(f))
-        except OSError as e:
-            fail(f"cannot read {self.path}: {e.strerror}")
-        if not rows or "run" not in rows[0] or "status" not in rows[0]:
-            fail(f"{self.path} is not a sweep's summary.csv (no run and status columns)")
-        self.header = rows[0]
-        self.swept = self.header[self.header.index("run") + 1:self.header.index("status")]
-        self.rows = [dict(zip(self.header, r)) for r in rows[1:] if r]
+            rows = list(cfiicsv.Reader(self.path))
+            if not rows:
+                fail(f"{shown(self.path, 400)}: empty, not a sweep's summary.csv")
+            self.header = rows[0][1]
+            h = self.header
+            if "run" not in h or "status" not in h or h.index("status") < h.index("run"):
+                fail(f"{shown(self.path, 400)}: not a sweep's summary.csv (no run and status "
+                     "columns)")
+            for line, r in rows[1:]:
+                cfiicsv.check_width(self.path, h, line, r)
+        except cfiicsv.CSVError as e:
+            fail(str(e))
+        self.swept = h[h.index("run") + 1:h.index("status")]
+        self.rows = [dict(zip(h, r)) for _, r in rows[1:]]
         if not self.rows:
-            fail(f"{self.path} has no runs")
+            fail(f"{shown(self.path, 400)}: a header but no runs")
 
     def sets(self):
         """The sweep's own --set assignments, from OUTDIR/sweep.def."""
         path = os.path.join(self.dir, "sweep.def")
         try:
-            with open(path, encoding="utf-8") as f:
-                return [ln[4:].rstrip("\n") for ln in f if ln.startswith("set=")]
+            with open(path, "rb") as f:
+                data = f.read(cfiicsv.MAX_LINE + 1)
         except FileNotFoundError:
-            warn(f"no {path}: the limits and bounds drawn are the scenario's without the "
-                 "sweep's --set")
+            warn(f"no {shown(path, 400)}: the limits and bounds drawn are the scenario's without "
+                 "the sweep's --set")
             return []
         except OSError as e:
-            fail(f"{path}: {e.strerror}")
+            fail(f"{shown(path, 400)}: {e.strerror or e}")
+        try:
+            text = data.decode("utf-8")
         except UnicodeDecodeError:
-            fail(f"{path}: not UTF-8 text, not a sweep.def")
+            fail(f"{shown(path, 400)}: not UTF-8 text, not a sweep.def")
+        if len(data) > cfiicsv.MAX_LINE or "\0" in text or not text.startswith("cfii-sweep "):
+            fail(f"{shown(path, 400)}: not a sweep.def")
+        return [ln[4:] for ln in text.split("\n") if ln.startswith("set=")]
 
     def keep(self, everything, where):
         """The rows to plot, status ok (unless everything) and every --where,
@@ -147,7 +157,7 @@ def value(text, what):
     try:
         return float(text)
     except ValueError:
-        fail(f"{what}: '{text}' is not a number")
+        fail(f"{what}: '{shown(text)}' is not a number")
 
 
 def levels(rows, path):
@@ -167,7 +177,7 @@ def levels(rows, path):
 
 def combine(vals, stat):
     vals = [v for v in vals if not math.isnan(v)]
-    return float(STATS[stat](vals)) if vals else math.nan
+    return float(getattr(np, stat)(vals)) if vals else math.nan
 
 
 def short(path):
@@ -203,7 +213,7 @@ def line(sw, rows, a):
     pos = [float(v) for v in xs] if numeric else list(range(len(xs)))
     for ax, m in zip(axes, metrics):
         for j, b in enumerate(bys):
-            ys = [combine([value(r[m], f"{m} of {r['run']}")
+            ys = [combine([value(r[m], f"{shown(sw.path, 400)}: {m} of run {shown(r['run'])}")
                            for r in groups.get((v,) + ((b,) if by else ()), [])], a.stat)
                   for v in xs]
             ax.plot(pos, ys, "o-", ms=4, lw=1.2, color=f"C{j % 10}",
@@ -235,7 +245,7 @@ def heat(sw, rows, a):
     xs, ys = levels(sw.points, x)[0], levels(sw.points, y)[0]
     n, groups = per_point(sw, rows, [x, y])
     _, everyone = per_point(sw, sw.points, [x, y])
-    z = np.array([[combine([value(r[m], f"{m} of {r['run']}") for r in groups.get((vx, vy), [])],
+    z = np.array([[combine([value(r[m], f"{shown(sw.path, 400)}: {m} of run {shown(r['run'])}") for r in groups.get((vx, vy), [])],
                            a.stat) for vx in xs] for vy in ys])
     fig, axes = cfiiplot.panels(1, a.title or f"{m} over {short(x)} and {short(y)}" + note(n, a.stat),
                                 a.size, a.dpi)
@@ -247,6 +257,8 @@ def heat(sw, rows, a):
     if a.log:
         if not (zm.compressed() > 0).all():
             fail(f"--log: {m} has values <= 0")
+        if not zm.count():
+            fail(f"--log: {m} has no finite value to colour")
         cfiiplot.mpl()
         norm = cfiiplot.matplotlib.colors.LogNorm()
     mesh = ax.pcolormesh(np.arange(len(xs) + 1) - 0.5, np.arange(len(ys) + 1) - 0.5, zm,
@@ -309,12 +321,18 @@ def band(sw, rows, a):
     if missing:
         warn(f"no CSV of {len(missing)} of {len(rows)} runs ({', '.join(missing[:5])}"
              f"{', ...' if len(missing) > 5 else ''}); left out")
+    for run in runs.values():  # refused before anything is drawn: a time that goes back or
+        run.times()            # is not finite, a missing column, a value that is no number
+        for sig in a.signal:
+            run[sig]
     sets = sw.sets() if a.scenario else []
     drawn = [[f"{p}={r[p]}" for p in sw.swept] for r in rows if r["run"] in runs]
     limits, bounds = cfiiplot.refs(a, sets, drawn, a.signal)
     # One time grid: the longest run's; a run that ends earlier has no value after its end.
-    first = max(runs.values(), key=lambda r: len(r["t"]))
+    first = max(runs.values(), key=len)
     t = first["t"]
+    if len(t) == 1:
+        first.span("t")  # one sample: says so
     groups = {}
     for r in rows:
         if r["run"] in runs:
@@ -384,7 +402,7 @@ def main():
     p.add_argument("--x", metavar="PATH", help="the swept path on the horizontal axis")
     p.add_argument("--by", metavar="PATH", help="one line per value of this swept path "
                    "(default: the second swept path; --by= for none)")
-    p.add_argument("--stat", choices=sorted(STATS), default="median",
+    p.add_argument("--stat", choices=STATS, default="median",
                    help="how runs at the same point are combined (default median)")
     p.add_argument("--log", action="store_true", help="a logarithmic metric axis")
     p.add_argument("--logx", action="store_true", help="a logarithmic swept axis")
@@ -392,7 +410,7 @@ def main():
     p.add_argument("--metric", action="append", required=True, metavar="M")
     p.add_argument("--x", metavar="PATH", help="the swept path across (default: the first)")
     p.add_argument("--y", metavar="PATH", help="the swept path up (default: the second)")
-    p.add_argument("--stat", choices=sorted(STATS), default="median",
+    p.add_argument("--stat", choices=STATS, default="median",
                    help="how runs in the same cell are combined (default median)")
     p.add_argument("--log", action="store_true", help="a logarithmic colour scale")
     p = sub.add_parser("band", parents=[common],

@@ -23,7 +23,7 @@ import argparse
 import os
 import sys
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 import cfiiplot  # noqa: E402
 from cfiiplot import fail  # noqa: E402
 
@@ -55,7 +55,7 @@ def main():
     for g in groups:
         for c in g:
             run[c]  # a missing column is an error before anything is drawn
-    lo, hi = float(x.min()), float(x.max())
+    lo, hi = run.span(a.x)
     xlim, ylims, span = cfiiplot.ranges(a, len(groups), lo, hi)
     fig, axes = cfiiplot.panels(len(groups), a.title or os.path.basename(a.csv), a.size, a.dpi)
     for ax, cols in zip(axes, groups):

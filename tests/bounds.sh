@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # scripts/check_bounds.py on a real run of Example 1 and on CSV files that
-# break the bound, including one written by another tool.
+# break the bound, including one written by another tool; every file it
+# cannot use (tests/lib.sh's bad_csv_files, a time not finite) is one line
+# and exit 2, never 1.
 #   tests/bounds.sh CFII SOURCE_DIR
 set -u
 . "$(dirname "$0")/lib.sh"
@@ -36,4 +38,31 @@ grep -q "has no column 's9.e'" "$dir/err" && ok || bad "column message: $(cat "$
 expect 2 "empty window" python3 "$cb" "$dir/e1.csv" --signal s1.e --after 30 --max-abs 1
 expect 2 "missing file" python3 "$cb" "$dir/none.csv" --signal s1.e --max-abs 1
 expect 2 "no bound given" python3 "$cb" "$dir/e1.csv" --signal s1.e
+# A file it cannot use: one line, FILE: reason, exit 2 (1 is a broken bound).
+while IFS=$'\t' read -r f want; do
+    one_line "check_bounds: $want" "$(basename "$f")" python3 "$cb" "$f" --signal e --max-abs 1
+done < <(bad_csv_files "$dir/bad")
+printf 't,e\nnan,1\n1,2\n' >"$dir/nan-t.csv"
+one_line "check_bounds: $dir/nan-t.csv:2: t is nan, not a time" "NaN time" \
+    python3 "$cb" "$dir/nan-t.csv" --signal e --max-abs 9
+printf 't,e\n0,1\n-inf,2\n' >"$dir/inf-t.csv"
+one_line "check_bounds: $dir/inf-t.csv:3: t is -inf, not a time" "infinite time" \
+    python3 "$cb" "$dir/inf-t.csv" --signal e --max-abs 9
+one_line "check_bounds: --after and --before must be numbers" "--after nan" \
+    python3 "$cb" "$dir/e1.csv" --signal s1.e --max-abs 1 --after nan
+one_line "check_bounds: --after 5 is later than --before 1" "--after > --before" \
+    python3 "$cb" "$dir/e1.csv" --signal s1.e --max-abs 1 --after 5 --before 1
+one_line "check_bounds: --max-abs must be a number >= 0" "--max-abs nan" \
+    python3 "$cb" "$dir/e1.csv" --signal s1.e --max-abs nan
+# What it can use: a byte-order mark, one sample, text in another column,
+# an infinite value (which breaks the bound), blank lines.
+printf '\357\273\277t,e,note\n0,0.5,start\n\n1,0.25,"a, b"\n' >"$dir/bom.csv"
+expect 0 "a BOM, text, a blank line" python3 "$cb" "$dir/bom.csv" --signal e --max-abs 1
+grep -q "holds: the largest is 0.5 at t = 0 (2 samples)" "$dir/out" && ok || bad "bom.csv: $(cat "$dir/out")"
+printf 't,e\n3,0.5\n' >"$dir/one.csv"
+expect 0 "one sample" python3 "$cb" "$dir/one.csv" --signal e --max-abs 1
+grep -q "holds: the largest is 0.5 at t = 3 (1 sample)$" "$dir/out" && ok || bad "one.csv: $(cat "$dir/out")"
+printf 't,e\n0,0.5\n1,-inf\n' >"$dir/inf.csv"
+expect 1 "an infinite value" python3 "$cb" "$dir/inf.csv" --signal e --max-abs 1
+grep -q "reaches inf at t = 1 (by inf); 1 of 2 samples is above" "$dir/out" && ok || bad "inf.csv: $(cat "$dir/out")"
 finish

@@ -15,7 +15,7 @@ expect 0 "cmake --install" cmake --install "$build" --prefix "$prefix"
 for f in bin/cfii bin/cfii-plot bin/cfii-plot-sweep bin/cfii-check-bounds bin/cfii-slurm-submit \
     share/man/man1/cfii.1 share/cfii/scenarios/example1.yaml share/cfii/scenarios/example1_nussbaum.yaml \
     share/cfii/scenarios/example2_usv.yaml share/cfii/scripts/plot.py share/cfii/scripts/cfiiplot.py \
-    share/cfii/scripts/plot-sweep.py share/cfii/scripts/cfii-bindir \
+    share/cfii/scripts/plot-sweep.py share/cfii/scripts/cfii-bindir share/cfii/scripts/cfiicsv.py \
     share/cfii/scripts/check_bounds.py share/cfii/slurm/sweep.sbatch share/cfii/slurm/merge.sbatch \
     share/cfii/slurm/submit.sh; do
     [ -f "$prefix/$f" ] && ok || bad "not installed: $f"

@@ -25,6 +25,16 @@ expect() {
     local rc=$?
     if [ "$rc" = "$want" ]; then ok; else bad "$what: exit $rc, want $want: $(head -c 400 "$dir/err" "$dir/out")"; fi
 }
+# one_line WANT DESCRIPTION COMMAND...: exit 2, its standard error one line
+# that contains WANT (a fixed string), nothing on standard output.
+one_line() {
+    local want=$1 what=$2
+    shift 2
+    "$@" >"$dir/out" 2>"$dir/err"
+    local rc=$?
+    [ "$rc" = 2 ] && [ "$(wc -l <"$dir/err")" = 1 ] && grep -qF -- "$want" "$dir/err" &&
+        [ ! -s "$dir/out" ] && ok || bad "$what: exit $rc, want 2 and one line '$want': $(head -c 500 "$dir/err" "$dir/out")"
+}
 finish() {
     echo "$pass passed, $fail failed"
     [ "$fail" = 0 ]
@@ -58,4 +68,45 @@ wait_asleep() {
         fi
         sleep 0.01
     done
+}
+# bad_csv_files DIR: writes into DIR files with the header t,e that no
+# script can use, one per way (empty, a header only, rows of too few or too
+# many fields, a NUL byte, binary, not UTF-8, a huge field, text as a time, a
+# folder, missing; /proc/self/mem, which cannot be read, and /dev/zero; a
+# file without read permission unless root reads it anyway) and prints, a
+# line each, its path, a tab and the part of the message every script gives
+# for it (after its name: FILE: reason or FILE:LINE: reason).
+bad_csv_files() {
+    local d=$1
+    mkdir -p "$d"
+    : >"$d/empty.csv"
+    printf '%s\t%s\n' "$d/empty.csv" "$d/empty.csv: empty, no header row"
+    printf 't,e\n' >"$d/header.csv"
+    printf '%s\t%s\n' "$d/header.csv" "$d/header.csv: a header but no data rows"
+    printf 't,e\n0,1\n1\n2,3\n' >"$d/short-row.csv"
+    printf '%s\t%s\n' "$d/short-row.csv" "$d/short-row.csv:3: 1 field, the header has 2"
+    printf 't,e\n0,1\n1,2,3\n' >"$d/long-row.csv"
+    printf '%s\t%s\n' "$d/long-row.csv" "$d/long-row.csv:3: 3 fields, the header has 2"
+    printf 't,e\n0,1\n1,\0\n' >"$d/nul.csv"
+    printf '%s\t%s\n' "$d/nul.csv" "$d/nul.csv:3: a NUL byte: not a text file"
+    printf '\177ELF\2\1\1\0\0\0\0\0\0\0\0\0\3\0>\0\1\0\0\0' >"$d/binary.csv"
+    printf '%s\t%s\n' "$d/binary.csv" "$d/binary.csv:1: a NUL byte: not a text file"
+    printf 't,e\n0,1\n1,caf\351\n' >"$d/latin1.csv"
+    printf '%s\t%s\n' "$d/latin1.csv" "$d/latin1.csv:3: not UTF-8 text (byte 0xe9 at column 6)"
+    { printf 't,e\n0,'; head -c 200000 /dev/zero | tr '\0' 9; printf '\n'; } >"$d/huge-field.csv"
+    printf '%s\t%s\n' "$d/huge-field.csv" "$d/huge-field.csv:2: a field longer than 131072 characters"
+    printf 't,e\nzero,1\n1,2\n' >"$d/text.csv"
+    printf '%s\t%s\n' "$d/text.csv" "$d/text.csv:2: t: 'zero' is not a number"
+    mkdir -p "$d/folder.csv"
+    printf '%s\t%s\n' "$d/folder.csv" "$d/folder.csv: Is a directory"
+    printf '%s\t%s\n' "$d/missing.csv" "$d/missing.csv: No such file or directory"
+    if [ -r /proc/self/mem ]; then
+        printf '%s\t%s\n' /proc/self/mem "/proc/self/mem:1: cannot read: Input/output error"
+    fi
+    [ -r /dev/zero ] && printf '%s\t%s\n' /dev/zero "/dev/zero:1: a NUL byte: not a text file"
+    printf 't,e\n0,1\n1,2\n' >"$d/unreadable.csv"
+    chmod 000 "$d/unreadable.csv"
+    if ! cat "$d/unreadable.csv" >/dev/null 2>&1; then
+        printf '%s\t%s\n' "$d/unreadable.csv" "$d/unreadable.csv: Permission denied"
+    fi
 }

@@ -66,14 +66,11 @@ grep -q "left out 2 of 4 runs whose status is not ok (solver failure: 2)" "$dir/
 sweep band "$dir/swf" --all --signal s1.e -o "$dir/fig/band-all.svg" --dump-data "$dir/band-all.json"
 grep -q "left out" "$dir/err" && bad "band --all left runs out: $(cat "$dir/err")" || ok
 
-# The limits and bounds drawn are cfii's (cfii check --json). An expect
-# bound of log(100): muparser's log is ln, 4.605..., not log10's 2.
-sed 's/max_abs: 0.02}/max_abs: log(100)}/' "$ex1" >"$dir/log.yaml"
-grep -q "max_abs: log(100)}" "$dir/log.yaml" && ok || bad "no log(100) in log.yaml"
-# A scenario that begins with a UTF-8 byte-order mark.
-{ printf '\357\273\277'; cat "$ex1"; } >"$dir/bom.yaml"
-plot "$dir/csv/short.csv" --panel s1.u,s2.u --scenario "$dir/bom.yaml" -o "$dir/fig/bom.svg" \
-    --dump-data "$dir/bom.json"
+# The limits and bounds drawn are cfii's (cfii check --json): a scenario
+# that begins with a UTF-8 byte-order mark and has an expect bound of
+# log(100) (muparser's log is ln: 4.605..., not log10's 2), drawn below.
+{ printf '\357\273\277'; sed 's/max_abs: 0.02}/max_abs: log(100)}/' "$ex1"; } >"$dir/bom-log.yaml"
+grep -q "max_abs: log(100)}" "$dir/bom-log.yaml" && ok || bad "no log(100) in bom-log.yaml"
 # cfii refuses the scenario: its message in one line, exit 2.
 # refused WANT COMMAND...: exit 2, one line on stderr that matches WANT.
 refused() {
@@ -116,8 +113,8 @@ refused "^cfii plot: this is tree/build/cfii$" env -u CFII PATH="$dir/pathbin" \
     "$py" "$dir/tree/scripts/plot.py" "${args[@]}"
 refused "^cfii plot: this is pathbin/cfii$" env CFII="$dir/pathbin/cfii" \
     "$py" "$dir/tree/scripts/plot.py" "${args[@]}"
-plot "$dir/csv/short.csv" --panel s1.e --scenario "$dir/log.yaml" --set expect.0.after=1 \
-    -o "$dir/fig/log.svg" --dump-data "$dir/log.json"
+plot "$dir/csv/short.csv" --panel s1.e --panel s1.u,s2.u --scenario "$dir/bom-log.yaml" \
+    --set expect.0.after=1 -o "$dir/fig/bom-log.svg" --dump-data "$dir/bom-log.json"
 
 # A sweep whose limit of s1.u, 60 + 20 theta1, varies with its random
 # theta1: a warning that names it (not s2.u's, which does not vary), cfii
@@ -229,11 +226,11 @@ with open(os.path.join(d, "fig", "zoom.pdf"), "rb") as f:
     check(f.read(5) == b"%PDF-", "zoom.pdf is not PDF")
 
 # log(100) is ln 100; the byte-order mark does not hide the limits.
-ls = lines(load("log.json")["axes"][0])
+ls = lines(load("bom-log.json")["axes"][0])
 check(ls.get("bound:s1.e:+", {}).get("y") == [math.log(100)] * 2
       and ls.get("bound:s1.e:-", {}).get("y") == [-math.log(100)] * 2,
       f"log(100): {ls.get('bound:s1.e:+')}")
-ls = lines(load("bom.json")["axes"][0])
+ls = lines(load("bom-log.json")["axes"][1])
 check(all(ls.get(f"limit:{c}:{s}", {}).get("y") == [v, v] for c, um in (("s1.u", 80.0), ("s2.u", 170.0))
           for s, v in (("+", um), ("-", -um))), f"the BOM scenario's limits: {sorted(ls)}")
 # A sweep's limit varying with theta1: the lines drawn are the scenario's
@@ -324,4 +321,90 @@ done
 mkdir "$dir/nocsv" && cp "$dir/sweep/summary.csv" "$dir/nocsv/"
 "$py" "$src/scripts/plot-sweep.py" band "$dir/nocsv" --signal s1.e 2>"$dir/err"
 [ $? != 0 ] && grep -q "keep-csv" "$dir/err" && ok || bad "band without CSV: $(cat "$dir/err")"
+
+# A file a script cannot use is one line, FILE: reason, and exit 2, before
+# anything is drawn: plot.py on each of tests/lib.sh's bad_csv_files,
+# plot-sweep.py on a damaged summary.csv, run CSV or sweep.def.
+while IFS=$'\t' read -r f want; do
+    one_line "cfii plot: $want" "plot.py $(basename "$f")" "$py" "$src/scripts/plot.py" "$f" e -o "$dir/x.png"
+done < <(bad_csv_files "$dir/bad")
+printf 't,e\n3,1\n' >"$dir/one.csv"
+one_line "cfii plot: $dir/one.csv: one sample (t = 3): a plot needs two or more" "one sample" \
+    "$py" "$src/scripts/plot.py" "$dir/one.csv" e -o "$dir/x.png"
+printf 't,e\n3,1\n3,2\n' >"$dir/same.csv"
+one_line "cfii plot: $dir/same.csv: t is 3 in every sample: no range to draw over" "one time" \
+    "$py" "$src/scripts/plot.py" "$dir/same.csv" e -o "$dir/x.png"
+printf 't,e\nnan,1\ninf,2\n' >"$dir/nan-t.csv"
+one_line "cfii plot: $dir/nan-t.csv: t has no finite value" "no finite time" \
+    "$py" "$src/scripts/plot.py" "$dir/nan-t.csv" e -o "$dir/x.png"
+printf 't,e\n0,1\n1,one\n' >"$dir/text-e.csv"
+one_line "cfii plot: $dir/text-e.csv:3: e: 'one' is not a number" "text in a column drawn" \
+    "$py" "$src/scripts/plot.py" "$dir/text-e.csv" e -o "$dir/x.png"
+# Sizes: 10 dpi and more, 1 to 200 in a side, at most 16384 pixels a side
+# (also for the default size of many panels).
+for o in "--size 100000x100000|--size 100000x100000: each side from 1 to 200 inches" \
+    "--size 0.1x5|--size 0.1x5: each side from 1 to 200 inches" \
+    "--size=-8x6|--size -8x6: each side from 1 to 200 inches" \
+    "--dpi 0|--dpi 0: at least 10" "--dpi -150|--dpi -150: at least 10" "--dpi nan|--dpi nan: at least 10" \
+    "--dpi inf|--dpi inf: at least 10" "--dpi 1e9|--dpi 1e+09: 8000000000 x 6000000000 pixels" \
+    "--size 100x100 --dpi 300|--size 100x100: 30000 x 30000 pixels at --dpi 300, more than 16384 a side"; do
+    # shellcheck disable=SC2086
+    one_line "cfii plot: ${o#*|}" "${o%%|*}" "$py" "$src/scripts/plot.py" "$dir/csv/short.csv" s1.e \
+        -o "$dir/x.png" ${o%%|*}
+done
+panels=()
+for i in $(seq 60); do panels+=(--panel s1.e); done
+one_line "cfii plot: 60 panels make the figure 120 in high: 1200 x 18000 pixels" "60 panels" \
+    "$py" "$src/scripts/plot.py" "$dir/csv/short.csv" "${panels[@]}" -o "$dir/x.png"
+# Outputs that cannot be written.
+one_line "cfii plot: $dir/csv/short.csv/x.png: cannot write: $dir/csv/short.csv is not a folder" \
+    "-o under a file" "$py" "$src/scripts/plot.py" "$dir/csv/short.csv" s1.e -o "$dir/csv/short.csv/x.png"
+one_line "cfii plot: $dir/csv: cannot write: Is a directory" "--dump-data a folder" \
+    "$py" "$src/scripts/plot.py" "$dir/csv/short.csv" s1.e -o "$dir/x.svg" --dump-data "$dir/csv"
+[ ! -e "$dir/x.png" ] && ok || bad "a figure written by a refused plot"
+# A column named like TeX, a title with $: drawn as written.
+printf 't,$\\foo$\n0,1\n1,2\n' >"$dir/tex.csv"
+expect 0 "a column named \$\\foo\$" "$py" "$src/scripts/plot.py" "$dir/tex.csv" '$\foo$' --title '$\bar$' \
+    -o "$dir/tex.svg" --dump-data "$dir/tex.json"
+grep -q '"label": "\$\\\\foo\$"' "$dir/tex.json" && ok || bad "tex.json: $(head -c 300 "$dir/tex.json")"
+
+# plot-sweep.py: summary.csv damaged (a copy of the sweep, 6 runs).
+cp -r "$dir/sweep" "$dir/swd"
+sum="$dir/swd/summary.csv"
+cp "$sum" "$dir/summary.good"
+sweep_refused() {
+    one_line "cfii plot-sweep: $1" "plot-sweep.py: $1" "$py" "$src/scripts/plot-sweep.py" "${@:2}" -o "$dir/x.png"
+}
+{ head -n 2 "$dir/summary.good"; sed -n 3p "$dir/summary.good" | cut -d, -f1-5; } >"$sum"
+sweep_refused "$sum:3: 5 fields, the header has $(head -n 1 "$sum" | tr , '\n' | wc -l)" line "$dir/swd" --metric s1.iae
+{ cat "$dir/summary.good"; printf 'r9,caf\351\n'; } >"$sum"
+sweep_refused "$sum:8: not UTF-8 text (byte 0xe9 at column 7)" heat "$dir/swd" --metric s1.iae
+head -n 1 "$dir/summary.good" >"$sum"
+sweep_refused "$sum: a header but no runs" heat "$dir/swd" --metric s1.iae
+: >"$sum"
+sweep_refused "$sum: empty, not a sweep's summary.csv" heat "$dir/swd" --metric s1.iae
+printf '\0\0\0\n' >"$sum"
+sweep_refused "$sum:1: a NUL byte: not a text file" line "$dir/swd" --metric s1.iae
+rm "$sum" && mkdir "$sum"
+sweep_refused "$sum: Is a directory" line "$dir/swd" --metric s1.iae
+rmdir "$sum" && cp "$dir/summary.good" "$sum"
+# A metric or an empty value that no log scale can colour.
+awk -F, -v OFS=, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "s1.iae") c = i } NR > 1 { $c = "" } 1' \
+    "$dir/summary.good" >"$sum"
+sweep_refused "--log: s1.iae has no finite value to colour" heat "$dir/swd" --metric s1.iae --log
+cp "$dir/summary.good" "$sum"
+# A run's CSV damaged (band): each of some bad_csv_files as r0000.csv.
+while IFS=$'\t' read -r f want; do
+    case $f in */short-row.csv | */nul.csv | */latin1.csv | */text.csv | */folder.csv) ;; *) continue ;; esac
+    rm -rf "$dir/swd/runs/r0000.csv"
+    cp -r "$f" "$dir/swd/runs/r0000.csv"
+    sweep_refused "${want/$f/$dir/swd/runs/r0000.csv}" band "$dir/swd" --signal e
+done < <(bad_csv_files "$dir/bad")
+rm -rf "$dir/swd/runs/r0000.csv"
+printf 't,s1.e\n0,1\n1,2\n0.5,3\n' >"$dir/swd/runs/r0000.csv"
+sweep_refused "$dir/swd/runs/r0000.csv:4: t goes back (1, then 0.5)" band "$dir/swd" --signal s1.e
+for r in "$dir"/swd/runs/*.csv; do printf 't,s1.e\n0,1\n' >"$r"; done
+sweep_refused "$dir/swd/runs/r0000.csv: one sample (t = 0): a plot needs two or more" band "$dir/swd" --signal s1.e
+printf 'set=caf\351\n' >>"$dir/swd/sweep.def"
+sweep_refused "$dir/swd/sweep.def: not UTF-8 text" band "$dir/swd" --signal s1.e --scenario "$ex1"
 finish
