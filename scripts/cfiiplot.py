@@ -494,11 +494,12 @@ def cfii_check(scenario, sets):
         p = subprocess.run(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE)
     except OSError as e:
-        fail(f"cannot run cfii ({cfii}): {e.strerror}")
+        fail(f"cannot run cfii ({shown(cfii, 400)}): {e.strerror or e}")
     if p.returncode < 0:
-        return f"{cfii} check ended by signal {-p.returncode}"
+        return f"{shown(cfii, 400)} check ended by signal {-p.returncode}"
     if p.returncode != 0:
-        return _message(p.stderr) or f"{cfii} check failed (exit {p.returncode}) without a message"
+        return shown(_message(p.stderr), 2000) or (f"{shown(cfii, 400)} check failed (exit "
+                                                   f"{p.returncode}) without a message")
     try:
         data = json.loads(p.stdout)
         limits = {str(k): float(v) for k, v in data["limits"].items() if v is not None}
@@ -510,7 +511,8 @@ def cfii_check(scenario, sets):
             before = math.inf if e["before"] is None else float(e["before"])
             bounds.append((str(e["signal"]), after, before, float(e["max_abs"])))
     except (ValueError, KeyError, TypeError, AttributeError):
-        fail(f"{cfii} check --json gave no resolved scenario (is it cfii 0.1.0 or later?)")
+        fail(f"{shown(cfii, 400)} check --json gave no resolved scenario (is it cfii 0.1.0 or "
+             "later?)")
     return {"limits": limits, "bounds": bounds}
 
 
@@ -566,7 +568,9 @@ def refs(a, sets=(), points=(), cols=()):
             of = ([f"compared at {len(picked)} of the {len(distinct)} swept points drawn "
                    f"(at most {MAX_COMPARED} are)"] if len(picked) < len(distinct) else [])
             diff = _differences(results, cols)
-            if diff:
+            if not results:
+                pass  # nothing compared: each point said why
+            elif diff:
                 warn(f"the runs drawn differ in their limits or bounds ({'; '.join(diff + of)}): "
                      "the lines drawn are the scenario's with the sweep's --set"
                      + (" and --set" if a.set else ""))
