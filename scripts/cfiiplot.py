@@ -2,68 +2,165 @@
 one figure style, saving every figure (paper_figures.py: as PNG and PDF;
 plot.py and plot-sweep.py: in the format of the output's extension), and
 the plotted data as JSON."""
-import csv
 import json
 import math
 import os
+import shutil
+import subprocess
 import sys
+import warnings
 
-try:
-    import matplotlib
-    import numpy  # noqa: F401
-except ImportError as e:
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+import cfiicsv  # noqa: E402
+from cfiicsv import shown  # noqa: E402
+
+
+def _missing(e):
     sys.exit(f"cfii: the plot scripts need matplotlib and numpy, which {sys.executable} lacks "
              f"({e}). Install Debian's python3-matplotlib, or make a venv: python3 -m venv DIR; "
              "DIR/bin/pip install -r requirements.txt (beside this script); then run with "
              "that Python (the installed cfii-plot: CFII_PYTHON=DIR/bin/python).")
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+
+class _Numpy:
+    """numpy, imported when first used: what a script refuses (a file, an
+    option), it refuses before numpy and matplotlib are imported (half a
+    second)."""
+
+    def __getattr__(self, name):
+        global np
+        try:
+            import numpy
+        except ImportError as e:
+            _missing(e)
+        np = numpy
+        return getattr(numpy, name)
+
+
+np = _Numpy()
+matplotlib = plt = None
+
+
+def mpl():
+    """matplotlib.pyplot, imported when the first figure is made."""
+    global matplotlib, plt
+    if plt is None:
+        try:
+            import matplotlib as mp
+            mp.use("Agg")
+            import matplotlib.pyplot as pp
+        except ImportError as e:
+            _missing(e)
+        matplotlib, plt = mp, pp
+        # Text as given: a column or title with $ is no TeX to parse (and fail on).
+        mp.rcParams["text.parse_math"] = False
+        warnings.showwarning = _warning
+    return plt
+
+
+def _warning(message, category, filename, lineno, file=None, line=None):
+    """matplotlib's warnings in one line each, after the script's name."""
+    warn(" ".join(str(message).split()))
+
 
 WIDTH_IN, HEIGHT_IN, DPI = 8.0, 6.0, 150  # every figure: 1200 x 900 pixels
 
 
 class Run:
-    """The columns of one CSV file, by name."""
+    """The columns of one CSV file, by name (the first of a name), each read
+    as numbers when it is first used: another column need not be numbers.
+    A file it cannot use: one line (fail), exit 2."""
 
     def __init__(self, path, partial=False):
         """partial: the CSV of a run that did not end (OUT.partial), whose
         last row may be cut short: such a row is left out."""
         self.path = path
         try:
-            with open(path, newline="") as f:
-                rows = list(csv.reader(f))
-        except OSError as e:
-            sys.exit(f"cfii plot: cannot read {path}: {e.strerror}")
-        if partial and len(rows) > 1:
+            rows = list(cfiicsv.Reader(path))
+        except cfiicsv.CSVError as e:
+            fail(str(e))
+        if not rows:
+            fail(f"{shown(path, 400)}: empty, no header row")
+        self.names = rows[0][1]
+        body = rows[1:]
+        if partial and body and not self._whole(body[-1][1]):
+            body.pop()
+        if not body:
+            fail(f"{shown(path, 400)}: a header but no data rows")
+        for line, row in body:
             try:
-                if len(rows[-1]) != len(rows[0]):
-                    raise ValueError
-                [float(v) for v in rows[-1]]
-            except ValueError:
-                rows.pop()
-        if len(rows) < 2:
-            sys.exit(f"cfii plot: {path} has no data rows")
-        self.names = rows[0]
+                cfiicsv.check_width(path, self.names, line, row)
+            except cfiicsv.CSVError as e:
+                fail(str(e))
+        self.lines = [line for line, _ in body]
+        self.rows = [row for _, row in body]
+        self.index = {}
+        for i, n in enumerate(self.names):
+            self.index.setdefault(n, i)
+        self.cols = {}
+
+    def _whole(self, row):
         try:
-            data = np.array(rows[1:], dtype=float)
+            [float(v) for v in row]
         except ValueError:
-            sys.exit(f"cfii plot: {path} has a value that is not a number")
-        self.cols = {n: data[:, i] for i, n in enumerate(self.names)}
+            return False
+        return len(row) == len(self.names)
+
+    def __len__(self):
+        return len(self.rows)
 
     def __getitem__(self, name):
+        if name not in self.index:
+            fail(f"{shown(self.path, 400)} has no column '{shown(name)}' "
+                 f"(columns: {cfiicsv.columns(self.names)})")
         if name not in self.cols:
-            sys.exit(f"cfii plot: {self.path} has no column '{name}' "
-                     f"(columns: {', '.join(self.names[:12])}{', ...' if len(self.names) > 12 else ''})")
+            i = self.index[name]
+            try:
+                self.cols[name] = np.array([float(r[i]) for r in self.rows])
+            except ValueError:
+                for line, r in zip(self.lines, self.rows):
+                    try:
+                        cfiicsv.number(self.path, line, name, r[i])
+                    except cfiicsv.CSVError as e:
+                        fail(str(e))
         return self.cols[name]
 
     def has(self, name):
-        return name in self.cols
+        return name in self.index
+
+    def times(self, name="t"):
+        """The column name, which must be finite and never decrease (a time
+        to interpolate over)."""
+        t = self[name]
+        bad = np.flatnonzero(~np.isfinite(t))
+        if len(bad):
+            fail(f"{shown(self.path, 400)}:{self.lines[bad[0]]}: {shown(name)} is {t[bad[0]]}, "
+                 "not a time")
+        back = np.flatnonzero(np.diff(t) < 0)
+        if len(back):
+            fail(f"{shown(self.path, 400)}:{self.lines[back[0] + 1]}: {shown(name)} goes back "
+                 f"({t[back[0]]:g}, then {t[back[0] + 1]:g})")
+        return t
+
+    def span(self, name):
+        """(lo, hi) of the finite values of the column name, the range to
+        draw over: one sample, no finite value or one value are refused."""
+        x = self[name]
+        if len(x) == 1:
+            fail(f"{shown(self.path, 400)}: one sample ({shown(name)} = {x[0]:g}): a plot needs "
+                 "two or more")
+        fin = x[np.isfinite(x)]
+        if not len(fin):
+            fail(f"{shown(self.path, 400)}: {shown(name)} has no finite value")
+        lo, hi = float(fin.min()), float(fin.max())
+        if lo == hi:
+            fail(f"{shown(self.path, 400)}: {shown(name)} is {lo:g} in every sample: no range "
+                 "to draw over")
+        return lo, hi
 
 
 def figure(rows, cols, title):
-    fig, axes = plt.subplots(rows, cols, figsize=(WIDTH_IN, HEIGHT_IN), dpi=DPI, squeeze=False)
+    fig, axes = mpl().subplots(rows, cols, figsize=(WIDTH_IN, HEIGHT_IN), dpi=DPI, squeeze=False)
     fig.suptitle(title, fontsize=11)
     for ax in axes.flat:
         ax.grid(True, alpha=0.3)
@@ -104,7 +201,9 @@ def panels(n, title, size=None, dpi=DPI, sharex=True):
     matplotlib's constrained layout: 8 x 6 in for up to 3 panels, 2 in more
     per panel after that; size (W, H) in inches overrides."""
     w, h = size or (WIDTH_IN, max(HEIGHT_IN, 2.0 * n))
-    fig, axes = plt.subplots(n, 1, figsize=(w, h), dpi=dpi, squeeze=False, sharex=sharex,
+    if not size:
+        check_size(w, h, dpi, f"{n} panels make the figure {h:g} in high")
+    fig, axes = mpl().subplots(n, 1, figsize=(w, h), dpi=dpi, squeeze=False, sharex=sharex,
                              layout="constrained")
     if title:
         fig.suptitle(title, fontsize=11)
@@ -124,8 +223,8 @@ def legend_outside(ax):
 def output_path(out, prog):
     ext = os.path.splitext(out)[1].lower()
     if ext not in FORMATS:
-        sys.exit(f"cfii {prog}: {out}: the output's extension chooses its format, one of "
-                 f"{', '.join(FORMATS)}")
+        fail(f"{shown(out, 400)}: the output's extension chooses its format, one of "
+             f"{', '.join(FORMATS)}")
     return ext
 
 
@@ -134,17 +233,20 @@ def write(fig, out, dpi, prog, pdf_beside=True):
     as a PDF beside it unless pdf_beside is false. Returns the paths."""
     ext = output_path(out, prog)
     d = os.path.dirname(out)
-    if d:
-        os.makedirs(d, exist_ok=True)
     paths = [out]
     if ext == ".png" and pdf_beside:
         paths.append(os.path.splitext(out)[0] + ".pdf")
+    p = out
     try:
+        if d:
+            os.makedirs(d, exist_ok=True)
         for p in paths:
             e = os.path.splitext(p)[1].lower()
             fig.savefig(p, dpi=dpi, metadata=_METADATA[e])
+    except (FileExistsError, NotADirectoryError) as err:
+        fail(f"{shown(p, 400)}: cannot write: {shown(err.filename or d, 400)} is not a folder")
     except OSError as err:
-        sys.exit(f"cfii {prog}: cannot write {err.filename or out}: {err.strerror}")
+        fail(f"{shown(err.filename or p, 400)}: cannot write: {err.strerror or err}")
     plt.close(fig)
     return paths
 
@@ -184,7 +286,7 @@ def dump(fig, path, extra=None):
             json.dump(data, f, indent=1)
             f.write("\n")
     except OSError as e:
-        sys.exit(f"cfii plot: cannot write {path}: {e.strerror}")
+        fail(f"{shown(path, 400)}: cannot write: {e.strerror or e}")
 
 
 # ------------------------------------------------------------------------
@@ -194,7 +296,9 @@ PROG = "plot"  # the script's name in messages; plot-sweep.py sets its own
 
 
 def fail(msg):
-    sys.exit(f"cfii {PROG}: {msg}")
+    """A usage error or something the script cannot use: one line, exit 2."""
+    print(f"cfii {PROG}: {msg}", file=sys.stderr)
+    sys.exit(2)
 
 
 def warn(msg):
@@ -221,13 +325,23 @@ def interval(text, what):
     return lo, hi
 
 
+MIN_DPI, MIN_IN, MAX_IN, MAX_PIXELS = 10, 1, 200, 16384
+
+
+def check_size(w, h, dpi, what):
+    """A figure of w x h inches at dpi: at most MAX_PIXELS a side."""
+    if w * dpi > MAX_PIXELS or h * dpi > MAX_PIXELS:
+        fail(f"{what}: {w * dpi:.0f} x {h * dpi:.0f} pixels at --dpi {dpi:g}, more than "
+             f"{MAX_PIXELS} a side (give a smaller --size or --dpi)")
+
+
 def parse_size(text):
     w, x, h = text.lower().partition("x")
     if not x:
         fail(f"--size {text}: not WxH (inches)")
     w, h = number(w, "--size"), number(h, "--size")
-    if not (w > 0 and h > 0):
-        fail(f"--size {text}: both must be positive")
+    if not (MIN_IN <= w <= MAX_IN and MIN_IN <= h <= MAX_IN):
+        fail(f"--size {text}: each side from {MIN_IN} to {MAX_IN} inches")
     return w, h
 
 
@@ -235,22 +349,43 @@ def add_output_args(ap, what):
     ap.add_argument("-o", "--output", help="the figure to write: .png (with a .pdf beside it), "
                     f".pdf or .svg (default: {what})")
     ap.add_argument("--title", help="the figure's title")
-    ap.add_argument("--dpi", type=float, default=DPI, help=f"pixels per inch of a PNG (default {DPI})")
-    ap.add_argument("--size", metavar="WxH", help="the figure's size in inches (default 8x6)")
+    ap.add_argument("--dpi", type=float, default=DPI,
+                    help=f"pixels per inch of a PNG (default {DPI}; {MIN_DPI} or more, at most "
+                    f"{MAX_PIXELS} pixels a side)")
+    ap.add_argument("--size", metavar="WxH", help="the figure's size in inches (default 8x6; "
+                    f"{MIN_IN} to {MAX_IN} a side)")
     ap.add_argument("--no-pdf", action="store_true", help="no PDF beside a PNG")
     ap.add_argument("--dump-data", metavar="FILE.json",
                     help="also write what is drawn (per axis, each line's gid, label, x and y; "
                     "each heat map's grid) as JSON")
 
 
+def writable(path):
+    """Refuses, before anything is drawn, an output that is a folder or
+    whose folder is a file."""
+    if os.path.isdir(path):
+        fail(f"{shown(path, 400)}: cannot write: Is a directory")
+    d = os.path.dirname(os.path.abspath(path))
+    while not os.path.exists(d) and os.path.dirname(d) != d:
+        d = os.path.dirname(d)
+    if not os.path.isdir(d):
+        fail(f"{shown(path, 400)}: cannot write: {shown(d, 400)} is not a folder")
+
+
 def check_output_args(a, default):
-    if not a.dpi > 0:
-        fail("--dpi must be positive")
+    if not (math.isfinite(a.dpi) and a.dpi >= MIN_DPI):
+        fail(f"--dpi {a.dpi:g}: at least {MIN_DPI} (and at most {MAX_PIXELS} pixels a side)")
     a.output = a.output or default
     if not os.path.splitext(a.output)[1]:
         a.output += ".png"  # as plot.py always did
     output_path(a.output, PROG)
+    for path in [a.output] + ([a.dump_data] if a.dump_data else []):
+        writable(path)
     a.size = parse_size(a.size) if a.size else None
+    if a.size:
+        check_size(*a.size, a.dpi, f"--size {a.size[0]:g}x{a.size[1]:g}")
+    elif a.dpi * max(WIDTH_IN, HEIGHT_IN) > MAX_PIXELS:
+        check_size(WIDTH_IN, HEIGHT_IN, a.dpi, f"--dpi {a.dpi:g}")
 
 
 def finish(fig, a, extra):
@@ -269,7 +404,7 @@ def finish(fig, a, extra):
 def add_ref_args(ap):
     ap.add_argument("--scenario", metavar="FILE",
                     help="the scenario the CSV came from: draw its input limits "
-                    "and expect bounds")
+                    "and expect bounds, as cfii resolves them (cfii check --json)")
     ap.add_argument("--set", "-S", action="append", default=[], metavar="PATH=VALUE",
                     help="cfii's override of a scenario value (with --scenario)")
     ap.add_argument("--limit", action="append", default=[], metavar="COLUMN=UM",
@@ -305,29 +440,144 @@ def parse_bound(text):
     return col, after, before, b
 
 
-def refs(a, sets=(), varying=()):
-    """{column: uM} and [(column, after, before, B)] from --scenario (with
-    sets, then --set), --limit and --bound (these replace the scenario's for
-    the same column). varying: the paths a sweep varies; a warning when the
-    limits or bounds depend on one of them."""
-    import cfiiscenario
+# ------------------------------------------------------------------------
+# The scenario's limits and bounds, as cfii resolves them: `cfii check
+# --json -`, never a reading of the scenario here.
+
+HERE = os.path.dirname(os.path.realpath(__file__))
+MAX_COMPARED = 20  # the most swept points whose limits and bounds are compared
+
+
+def _runnable(path):
+    return os.path.isfile(path) and os.access(path, os.X_OK)
+
+
+def find_cfii():
+    """The cfii to ask: $CFII; else the installed one (these scripts in
+    PREFIX/share/cfii/scripts, whose file cfii-bindir, written by cmake
+    --install, holds the way from here to PREFIX/bin); else the source
+    tree's build/cfii; else cfii on the PATH."""
+    env = os.environ.get("CFII")
+    if env:
+        return env
+    try:
+        with open(os.path.join(HERE, "cfii-bindir")) as f:
+            installed = os.path.join(HERE, f.read().strip(), "cfii")
+        if _runnable(installed):
+            return os.path.normpath(installed)
+    except (OSError, UnicodeDecodeError):
+        pass
+    built = os.path.join(os.path.dirname(HERE), "build", "cfii")
+    if _runnable(built):
+        return built
+    found = shutil.which("cfii")
+    if found:
+        return found
+    fail("--scenario needs cfii, which is neither $CFII, installed beside these scripts, "
+         f"{built} nor on the PATH (set CFII=/path/to/cfii)")
+
+
+def _message(stderr):
+    """cfii's error line (not its warnings) without its 'cfii: '."""
+    lines = [ln.strip() for ln in stderr.decode("utf-8", "replace").splitlines() if ln.strip()]
+    errors = [ln for ln in lines if ln.startswith("cfii: ") and ": warning: " not in ln]
+    line = (errors or lines or [""])[0]
+    return line[len("cfii: "):] if line.startswith("cfii: ") else line
+
+
+def cfii_check(scenario, sets):
+    """What `cfii check SCENARIO --set ...` resolves the scenario to (its JSON
+    as a dict), or a str: why it could not."""
+    cfii = find_cfii()
+    cmd = [cfii, "check", "--json", "-"] + [x for s in sets for x in ("--set", s)] + ["--", scenario]
+    try:
+        p = subprocess.run(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE)
+    except OSError as e:
+        fail(f"cannot run cfii ({shown(cfii, 400)}): {e.strerror or e}")
+    if p.returncode < 0:
+        return f"{shown(cfii, 400)} check ended by signal {-p.returncode}"
+    if p.returncode != 0:
+        return shown(_message(p.stderr), 2000) or (f"{shown(cfii, 400)} check failed (exit "
+                                                   f"{p.returncode}) without a message")
+    try:
+        data = json.loads(p.stdout)
+        limits = {str(k): float(v) for k, v in data["limits"].items() if v is not None}
+        bounds = []
+        for e in data["expect"]:
+            if e["max_abs"] is None:
+                continue  # no bound to draw
+            after = -math.inf if e["after"] is None else float(e["after"])
+            before = math.inf if e["before"] is None else float(e["before"])
+            bounds.append((str(e["signal"]), after, before, float(e["max_abs"])))
+    except (ValueError, KeyError, TypeError, AttributeError):
+        fail(f"{shown(cfii, 400)} check --json gave no resolved scenario (is it cfii 0.1.0 or "
+             "later?)")
+    return {"limits": limits, "bounds": bounds}
+
+
+def _differences(results, cols):
+    """What differs between the resolved scenarios results (for the columns
+    cols): 'limit of s1.u: 60 to 80', 'bound on s1.e: max_abs 0.01 to 0.03'."""
+    out = []
+    for c in cols:
+        vals = sorted({r["limits"].get(c, math.nan) for r in results}, key=str)
+        if len(vals) > 1:
+            fin = [v for v in vals if not math.isnan(v)]
+            out.append(f"limit of {c}: " + (f"{min(fin):g} to {max(fin):g}" if fin else "varies")
+                       + (", or none" if len(fin) < len(vals) else ""))
+        bnds = {tuple(b for b in r["bounds"] if b[0] == c) for r in results}
+        if len(bnds) > 1:
+            sizes = {b[3] for bs in bnds for b in bs}
+            out.append(f"bound on {c}: " + (f"max_abs {min(sizes):g} to {max(sizes):g}"
+                                            if len(sizes) > 1 else "its window"))
+    return out
+
+
+def refs(a, sets=(), points=(), cols=()):
+    """{column: uM} and [(column, after, before, B)] from --scenario as cfii
+    resolves it (with sets, then --set), --limit and --bound (these replace
+    the scenario's for the same column). points: a sweep's runs drawn, each
+    its swept assignments (PATH=VALUE); when the limits or bounds of the
+    columns cols differ between them (cfii asked for at most MAX_COMPARED
+    distinct points), a warning."""
     limits, bounds = {}, []
     if a.set and not a.scenario:
         fail("--set needs --scenario")
-    if a.scenario:
-        try:
-            limits, bounds, depends = cfiiscenario.read(a.scenario, list(sets) + a.set)
-        except cfiiscenario.ScenarioError as e:
-            fail(f"--scenario: {e} (give the values with --limit COLUMN=UM and --bound "
-                 "COLUMN=B@AFTER:BEFORE instead)")
-        hit = [v for v in varying if any(v == d or v.startswith(d + ".") for d in depends)]
-        if hit:
-            warn(f"the sweep varies {', '.join(hit)}, which the limits or bounds depend on: "
-                 "the lines drawn are the scenario's (with the sweep's --set)")
-    for text in a.limit:
-        col, um = parse_limit(text)
-        limits[col] = um
+    hand = [parse_limit(t) for t in a.limit]
     given = [parse_bound(t) for t in a.bound]
+    if a.scenario:
+        got = cfii_check(a.scenario, list(sets) + a.set)
+        if isinstance(got, str):
+            fail(got)
+        limits, bounds = got["limits"], got["bounds"]
+        cols = [c for c in cols if c not in {h[0] for h in hand} | {b[0] for b in given}]
+        distinct = list(dict.fromkeys(tuple(p) for p in points))
+        if cols and len(distinct) > 1:
+            picked = distinct
+            if len(distinct) > MAX_COMPARED:  # spread over the runs' order
+                picked = [distinct[round(i * (len(distinct) - 1) / (MAX_COMPARED - 1))]
+                          for i in range(MAX_COMPARED)]
+            results = []
+            for pt in picked:
+                r = cfii_check(a.scenario, list(sets) + list(pt))
+                if isinstance(r, str):
+                    warn(f"the runs with {', '.join(pt)}: {r}")
+                else:
+                    results.append(r)
+            of = ([f"compared at {len(picked)} of the {len(distinct)} swept points drawn "
+                   f"(at most {MAX_COMPARED} are)"] if len(picked) < len(distinct) else [])
+            diff = _differences(results, cols)
+            if not results:
+                pass  # nothing compared: each point said why
+            elif diff:
+                warn(f"the runs drawn differ in their limits or bounds ({'; '.join(diff + of)}): "
+                     "the lines drawn are the scenario's with the sweep's --set"
+                     + (" and --set" if a.set else ""))
+            elif of:
+                warn(f"the runs drawn have the same limits and bounds ({of[0]})")
+    for col, um in hand:
+        limits[col] = um
     cols = {b[0] for b in given}
     return limits, [b for b in bounds if b[0] not in cols] + given
 
