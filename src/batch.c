@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sched.h>
 #include <sys/prctl.h>
 #include <sys/random.h>
 #include <sys/stat.h>
@@ -349,6 +350,80 @@ static int child_run(const sw_def *d, size_t k, const char *outdir, char *const 
 }
 
 /* ------------------------------------------------------------ the sweep */
+
+/* The CPUs a cgroup's quota allows (quota / period), or 0 for none. cgroup
+ * v2: cpu.max ("max 100000" or "QUOTA PERIOD") of the process's cgroup and
+ * of every cgroup above it; v1: cpu.cfs_quota_us and cpu.cfs_period_us of
+ * its cgroup of the cpu controller. */
+static double cgroup_cpus(void)
+{
+    FILE *f = fopen("/proc/self/cgroup", "r");
+    char line[4096], p[4400];
+    double best = 0;
+    while (f && fgets(line, sizeof line, f)) {
+        line[strcspn(line, "\n")] = 0;
+        char *c1 = strchr(line, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
+        if (!c2) continue;
+        *c2 = 0;
+        const char *ctrl = c1 + 1, *path = c2 + 1;
+        int v2 = !*ctrl, cpu = 0;
+        for (const char *t = ctrl; *t;) {
+            size_t n = strcspn(t, ",");
+            cpu |= n == 3 && !strncmp(t, "cpu", 3);
+            t += n + (t[n] == ',');
+        }
+        if (!v2 && !cpu) continue;
+        /* This cgroup and those above it (v2; v1: the one mounted). */
+        char dir[4096];
+        snprintf(dir, sizeof dir, "%s", path);
+        for (;;) {
+            double quota = -1, period = 0;
+            if (v2) {
+                snprintf(p, sizeof p, "/sys/fs/cgroup%s/cpu.max", strcmp(dir, "/") ? dir : "");
+                FILE *g = fopen(p, "r");
+                char q[64] = "";
+                if (g && fscanf(g, "%63s %lf", q, &period) == 2 && strcmp(q, "max"))
+                    quota = strtod(q, NULL);
+                if (g) fclose(g);
+            } else {
+                const char *mounts[] = {ctrl, "cpu", "cpu,cpuacct"};
+                for (int m = 0; m < 3 && quota < 0; m++) {
+                    snprintf(p, sizeof p, "/sys/fs/cgroup/%s%s/cpu.cfs_quota_us", mounts[m],
+                             strcmp(dir, "/") ? dir : "");
+                    FILE *g = fopen(p, "r");
+                    if (!g) continue;
+                    if (fscanf(g, "%lf", &quota) != 1) quota = -1;
+                    fclose(g);
+                    snprintf(p, sizeof p, "/sys/fs/cgroup/%s%s/cpu.cfs_period_us", mounts[m],
+                             strcmp(dir, "/") ? dir : "");
+                    if ((g = fopen(p, "r"))) {
+                        if (fscanf(g, "%lf", &period) != 1) period = 0;
+                        fclose(g);
+                    }
+                }
+            }
+            if (quota > 0 && period > 0 && (best <= 0 || quota / period < best))
+                best = quota / period;
+            char *slash = strrchr(dir, '/');
+            if (!v2 || !slash || slash == dir) break;
+            *slash = 0;
+        }
+    }
+    if (f) fclose(f);
+    return best;
+}
+
+int bt_default_jobs(void)
+{
+    long n = 0;
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (!sched_getaffinity(0, sizeof set, &set)) n = CPU_COUNT(&set);
+    if (n < 1) n = sysconf(_SC_NPROCESSORS_ONLN);
+    const double q = cgroup_cpus();
+    if (q > 0 && ceil(q) < (double)n) n = (long)ceil(q);
+    return n < 1 ? 1 : n > 4096 ? 4096 : (int)n;
+}
 
 static void progress_line(const bt_result *res, size_t done_now, size_t todo, double t0)
 {

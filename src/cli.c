@@ -61,7 +61,8 @@ static const char usage_text[] =
     "  --random PATH=LO:HI a uniform axis (LO:HI:log: log-uniform), --samples draws per grid\n"
     "                      point, from --seed\n"
     "  --list FILE         one run per line of PATH=VALUE words\n"
-    "  -j, --jobs N        runs at once (default: the number of cores)\n"
+    "  -j, --jobs N        runs at once (default: the CPUs this process may use: its\n"
+    "                      affinity, within a cgroup's CPU quota)\n"
     "  --shard I/N         only the I-th of N shares (default: from SLURM_ARRAY_TASK_ID)\n"
     "  --keep-csv          keep each run's CSV in OUTDIR/runs\n"
     "  --new-lock          take up a sweep whose OUTDIR/sweep.lock was removed or replaced\n"
@@ -378,7 +379,7 @@ static int cmd_sweep(int ac, char **av)
     long samples = 0;
     unsigned long long seed = 0;
     const char *dir = NULL, *list = NULL;
-    bt_opts bo = {.jobs = (int)sysconf(_SC_NPROCESSORS_ONLN), .version = CFII_VERSION};
+    bt_opts bo = {.jobs = bt_default_jobs(), .version = CFII_VERSION};
     char **sets = calloc((size_t)ac + 1, sizeof *sets);
     scn_axis *axes = calloc((size_t)ac + 1, sizeof *axes);
     size_t nsets = 0, naxes = 0;

@@ -90,3 +90,12 @@ release() {
 wait_rows() {
     while [ "$(rows_in "$1")" -lt "$2" ] && kill -0 "$3" 2>/dev/null; do sleep 0.01; done
 }
+# wait_wchan PID REGEX: until the process sleeps in a kernel function that
+# REGEX matches (its wait channel: a FIFO's open or read, an fcntl lock), or
+# has ended.
+wait_wchan() {
+    while kill -0 "$1" 2>/dev/null; do
+        [[ "$(cat "/proc/$1/wchan" 2>/dev/null)" =~ $2 ]] && return 0
+        sleep 0.01
+    done
+}

@@ -22,15 +22,6 @@ scn="$src/scenarios/example1.yaml"
 short=(--set time.end=2)
 axes=("${short[@]}" --grid controller.defaults.k=4,5,6)
 same() { [ "$(strip_wall "$1")" = "$(strip_wall "$2")" ]; }
-# wait_wchan PID REGEX: until the process sleeps in a kernel function that
-# REGEX matches (its wait channel: a FIFO's open or read, an fcntl lock), or
-# has ended.
-wait_wchan() {
-    while kill -0 "$1" 2>/dev/null; do
-        [[ "$(cat "/proc/$1/wchan" 2>/dev/null)" =~ $2 ]] && return 0
-        sleep 0.01
-    done
-}
 # drain FIFO: reads it to its end without waiting for a writer to come.
 drain() {
     python3 -c '

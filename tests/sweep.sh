@@ -353,4 +353,44 @@ list_clash "klist.txt:1: controller.defaults.eps is set by the list and swept by
 "$cfii" sweep "$scn" -d "$dir/u" 2>/dev/null; [ $? = 2 ] && ok || bad "no axes"
 "$cfii" sweep "$scn" -d "$dir/u" --grid controller.nosuch=1,2 2>"$dir/err"; [ $? = 3 ] && grep -q "unknown key 'nosuch'" "$dir/err" && ok || bad "bad path: $(cat "$dir/err")"
 "$cfii" merge 2>/dev/null; [ $? = 2 ] && ok || bad "merge without dirs"
+# --jobs by default: the CPUs the process may use (its affinity), within a
+# cgroup's CPU quota. Both runs' CSVs are FIFOs nobody reads yet, so each
+# run blocks; once the sweep itself waits for its runs (do_wait), it has
+# started all it will at once: count them.
+count_jobs() { # DIR COMMAND...: the runs the sweep into DIR starts at once
+    local d=$1 pid n
+    shift
+    mkdir -p "$d/runs"
+    mkfifo "$d/runs/r0000.csv" "$d/runs/r0001.csv"
+    "$@" "$cfii" sweep "$scn" -d "$d" --set time.end=1 --grid controller.defaults.k=4,5 --keep-csv -q 2>/dev/null &
+    pid=$!
+    wait_wchan "$pid" "do_wait"
+    n=$(pgrep -c -P "$pid")
+    cat "$d/runs/r0000.csv" >/dev/null &
+    cat "$d/runs/r0001.csv" >/dev/null &
+    wait "$pid"
+    wait
+    echo "$n"
+}
+n=$(count_jobs "$dir/jobs-taskset" taskset -c 0)
+[ "$n" = 1 ] && ok || bad "under taskset -c 0 the sweep started $n runs at once"
+want=$(nproc)
+[ "$want" -gt 2 ] && want=2
+n=$(count_jobs "$dir/jobs-all" env)
+[ "$n" = "$want" ] && ok || bad "with $(nproc) CPUs the sweep started $n runs at once, not $want"
+# A cgroup's quota of one CPU (as root, where cgroups can be made).
+cg=
+if [ "$(id -u)" = 0 ] && [ -w /sys/fs/cgroup/cpu ] && [ -e /sys/fs/cgroup/cpu/cpu.cfs_quota_us ]; then
+    cg=/sys/fs/cgroup/cpu/cfii-test-$$
+    mkdir "$cg" && echo 100000 >"$cg/cpu.cfs_period_us" && echo 100000 >"$cg/cpu.cfs_quota_us"
+elif [ "$(id -u)" = 0 ] && [ -w /sys/fs/cgroup/cgroup.subtree_control ] && grep -qw cpu /sys/fs/cgroup/cgroup.controllers; then
+    cg=/sys/fs/cgroup/cfii-test-$$
+    mkdir "$cg" && echo "100000 100000" >"$cg/cpu.max"
+fi
+if [ -n "$cg" ] && [ "$(nproc)" -gt 1 ]; then
+    n=$(count_jobs "$dir/jobs-cgroup" sh -c 'echo $$ >"$0/cgroup.procs" && exec "$@"' "$cg")
+    [ "$n" = 1 ] && ok || bad "in a cgroup of one CPU the sweep started $n runs at once"
+    rmdir "$cg"
+fi
+
 finish

@@ -44,6 +44,12 @@ typedef struct bt_result {
     char summary[4096]; /* the summary file written */
 } bt_result;
 
+/* The default of --jobs: the CPUs this process may run on (its affinity
+ * mask, as taskset, a batch system's cpuset or `nproc` set it), and no more
+ * than a cgroup's CPU quota allows (cpu.max, or cpu.cfs_quota_us over
+ * cpu.cfs_period_us, rounded up), at least 1. */
+int bt_default_jobs(void);
+
 /* Runs the runs of a sweep (those of the shard) that are not finished yet.
  * subnames are the subsystems, for the metric columns. */
 cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames, size_t nsub,
