@@ -127,7 +127,7 @@ mkfifo "$dir/orphan/runs/r0000.csv"
 pid=$!
 child=
 while [ -z "$child" ] && kill -0 "$pid" 2>/dev/null; do
-    child=$(pgrep -P "$pid" | head -n 1)
+    read -r child _ <"/proc/$pid/task/$pid/children" 2>/dev/null
     sleep 0.01
 done
 [ -n "$child" ] && wait_wchan "$child" "pipe|fifo|wait_for_partner"

@@ -365,7 +365,7 @@ count_jobs() { # DIR COMMAND...: the runs the sweep into DIR starts at once
     "$@" "$cfii" sweep "$scn" -d "$d" --set time.end=1 --grid controller.defaults.k=4,5 --keep-csv -q 2>/dev/null &
     pid=$!
     wait_wchan "$pid" "do_wait"
-    n=$(pgrep -c -P "$pid")
+    n=$(wc -w <"/proc/$pid/task/$pid/children")
     cat "$d/runs/r0000.csv" >/dev/null &
     cat "$d/runs/r0001.csv" >/dev/null &
     wait "$pid"
