@@ -141,4 +141,12 @@ bad_csv_files() {
     if ! cat "$d/unreadable.csv" >/dev/null 2>&1; then
         printf '%s\t%s\n' "$d/unreadable.csv" "$d/unreadable.csv: Permission denied"
     fi
+# wait_wchan PID REGEX: until the process sleeps in a kernel function that
+# REGEX matches (its wait channel: a FIFO's open or read, an fcntl lock), or
+# has ended.
+wait_wchan() {
+    while kill -0 "$1" 2>/dev/null; do
+        [[ "$(cat "/proc/$1/wchan" 2>/dev/null)" =~ $2 ]] && return 0
+        sleep 0.01
+    done
 }
