@@ -141,6 +141,7 @@ bad_csv_files() {
     if ! cat "$d/unreadable.csv" >/dev/null 2>&1; then
         printf '%s\t%s\n' "$d/unreadable.csv" "$d/unreadable.csv: Permission denied"
     fi
+}
 # wait_wchan PID REGEX: until the process sleeps in a kernel function that
 # REGEX matches (its wait channel: a FIFO's open or read, an fcntl lock), or
 # has ended.
