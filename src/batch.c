@@ -198,20 +198,53 @@ static void row_path(const char *outdir, const sw_def *d, size_t k, const char *
     snprintf(buf, size, "%s/runs/%s%s", outdir, id, ext);
 }
 
+/* A row file's one line (a new string, without its newline), or NULL when
+ * the file is missing, empty, cut (no newline at its end) or holds more
+ * than one line. */
 static char *read_line(const char *path)
 {
     FILE *f = fopen(path, "r");
     if (!f) return NULL;
-    char *line = NULL;
-    size_t cap = 0;
+    char *line = NULL, *more = NULL;
+    size_t cap = 0, mcap = 0;
     ssize_t n = getline(&line, &cap, f);
+    const int extra = n > 0 && getline(&more, &mcap, f) >= 0;
     fclose(f);
-    if (n <= 0) {
+    free(more);
+    if (n <= 0 || extra || line[n - 1] != '\n' || strlen(line) != (size_t)n) {
         free(line);
         return NULL;
     }
-    line[strcspn(line, "\n")] = 0;
+    line[n - 1] = 0;
     return line;
+}
+
+static const char *const row_statuses[] = {"ok",       "bound failed", "solver failure", "invalid",
+                                           "io error", "failed",       "crashed",        NULL};
+
+/* Whether a row is whole: nfields fields (the header's), the run's id
+ * first, a status cfii writes at sf, and numbers (or empty fields) from
+ * there to the message. */
+static int row_whole(const char *row, const char *id, size_t nfields, size_t sf)
+{
+    char *f[4096];
+    const size_t n = split_row(row, f, 4096);
+    int ok = n == nfields && n > sf + 1 && !strcmp(f[0], id);
+    if (ok) {
+        ok = 0;
+        for (size_t q = 0; row_statuses[q]; q++)
+            ok |= !strcmp(f[sf], row_statuses[q]);
+    }
+    for (size_t i = sf + 1; ok && i + 1 < n; i++) {
+        char *end;
+        if (*f[i]) {
+            strtod(f[i], &end);
+            ok = !*end && !strchr(" \t", *f[i]);
+        }
+    }
+    for (size_t i = 0; i < n; i++)
+        free(f[i]);
+    return ok;
 }
 
 static int mkdir_p(const char *dir)
@@ -256,6 +289,33 @@ static int read_def(const char *dir, def_info *di)
     FILE *f = p ? fopen(p, "r") : NULL;
     free(p);
     if (!f) return -1;
+    /* Whole, as written: its last line, check=SHA-256 of all before it. */
+    {
+        sbuf all = {0};
+        char chunk[65536];
+        size_t n;
+        while ((n = fread(chunk, 1, sizeof chunk, f)) > 0)
+            if (sb_add(&all, chunk, n)) break;
+        const char *last = NULL;
+        if (all.len > 72 && all.s[all.len - 1] == '\n') {
+            last = all.s + all.len - 1;
+            while (last > all.s && last[-1] != '\n')
+                last--;
+        }
+        char sum[65];
+        int whole = last && !strncmp(last, "check=", 6) && strlen(last) == 6 + 64 + 1 &&
+                    strlen(all.s) == all.len;
+        if (whole) {
+            sw_sha256_hex(all.s, (size_t)(last - all.s), sum);
+            whole = !strncmp(last + 6, sum, 64);
+        }
+        free(all.s);
+        if (!whole) {
+            fclose(f);
+            return -1;
+        }
+        rewind(f);
+    }
     char *line = NULL, *v;
     size_t cap = 0;
     int ok = 0;
@@ -263,6 +323,7 @@ static int read_def(const char *dir, def_info *di)
     if (getline(&line, &cap, f) > 0 && !strncmp(line, DEF_MAGIC, strlen(DEF_MAGIC))) {
         while (getline(&line, &cap, f) > 0) {
             line[strcspn(line, "\n")] = 0;
+            if (!strncmp(line, "check=", 6)) break;
             if (ok & 4) {
                 if (sb_add(&canon, line, strlen(line)) || sb_add(&canon, "\n", 1)) ok = -8;
             } else if (!strncmp(line, "id=", 3)) {
@@ -433,6 +494,17 @@ static void progress_line(const bt_result *res, size_t done_now, size_t todo, do
             res->skipped + done_now, res->total, res->failed, left);
 }
 
+/* Is the status field of a row the word w? */
+static int row_failed_with(const char *row, size_t status_field, const char *w)
+{
+    char *f[4096];
+    size_t n = split_row(row, f, status_field + 1 < 4096 ? status_field + 1 : 4096);
+    int is = n > status_field && !strcmp(f[status_field], w);
+    for (size_t i = 0; i < n; i++)
+        free(f[i]);
+    return is;
+}
+
 /* Is the status field of a row other than ok? */
 static int row_failed(const char *row, size_t status_field)
 {
@@ -452,12 +524,10 @@ static int row_finished(const char *rp, const sw_def *d, size_t k, size_t nfield
 {
     char *row = read_line(rp);
     if (!row) return 0;
-    char *f[4096], id[32];
-    const size_t n = split_row(row, f, 4096), sf = 1 + sw_ncolumns(d);
+    char id[32];
+    const size_t sf = 1 + sw_ncolumns(d);
     sw_run_id(d, k, id, sizeof id);
-    const int done = n == nfields && n > sf && !strcmp(f[0], id) && strcmp(f[sf], "io error");
-    for (size_t i = 0; i < n; i++)
-        free(f[i]);
+    const int done = row_whole(row, id, nfields, sf) && !row_failed_with(row, sf, "io error");
     free(row);
     return done;
 }
@@ -493,8 +563,10 @@ static cfii_status write_summary(const sw_def *d, const char *outdir, const char
     fprintf(f, "%s\n", hdr);
     size_t status_field = 1 + sw_ncolumns(d);
     res->failed = 0;
-    for (size_t k = 0; k < d->nruns; k++) {
-        if (!sw_in_shard(k, o->shard, o->nshard)) continue;
+    int stopped = 0;
+    for (size_t k = 0; k < d->nruns && !stopped; k++) {
+        if (!(k & 1023) && o->stop && *o->stop) stopped = 1;
+        if (stopped || !sw_in_shard(k, o->shard, o->nshard)) continue;
         char rp[4096];
         row_path(outdir, d, k, ".row", rp, sizeof rp);
         char *row = read_line(rp);
@@ -511,7 +583,11 @@ static cfii_status write_summary(const sw_def *d, const char *outdir, const char
         fprintf(f, "%s\n", row);
         free(row);
     }
-    if (nmissing) {
+    if (stopped) {
+        cfii_msgf(msg, "interrupted while writing the summary: the finished runs are kept; rerun "
+                       "the same sweep to write it");
+        rc = CFII_EINTR;
+    } else if (nmissing) {
         cfii_msgf(msg,
                   "no summary written: %zu of the runs have no row (%s%s): another cfii process "
                   "removed them or runs them again (--fresh?); rerun the sweep when it has ended",
@@ -539,10 +615,11 @@ static cfii_status write_summary(const sw_def *d, const char *outdir, const char
  * its temporary files, so one process never deletes another's. */
 
 typedef struct locks {
-    int fd;       /* -1: no locking (the file system has none) */
-    int off;      /* set when locking failed: warned once */
-    int ofd;      /* open file description locks (Linux 3.15): a run's child shares them */
-    char tag[40]; /* the lock file's own random tag (its contents), "" without locks */
+    int fd;        /* -1: no locking (the file system has none) */
+    int off;       /* set when locking failed: warned once */
+    int ofd;       /* open file description locks (Linux 3.15): a run's child shares them */
+    char tag[40];  /* the lock file's own random tag (its contents), "" without locks */
+    char why[160]; /* why there are no locks */
 } locks;
 
 /* fcntl with the open file description's command when there are such
@@ -578,6 +655,7 @@ static void locks_off(locks *lk, const char *why)
 {
     if (lk->fd >= 0) close(lk->fd);
     lk->fd = -1;
+    if (!lk->why[0]) snprintf(lk->why, sizeof lk->why, "%s", why);
     if (!lk->off)
         fprintf(stderr,
                 "cfii: warning: cannot lock %s (%s): other cfii processes in this folder "
@@ -594,10 +672,16 @@ static void locks_off(locks *lk, const char *why)
 static void locks_open(locks *lk, const char *outdir)
 {
     char *p = path_join(outdir, "sweep.lock");
-    lk->fd = p ? open(p, O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644) : -1;
+    lk->fd = p ? open(p, O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0644) : -1;
     lk->off = 0;
     lk->ofd = 1;
+    lk->why[0] = 0;
     free(p);
+    struct stat st;
+    if (lk->fd >= 0 && (fstat(lk->fd, &st) || !S_ISREG(st.st_mode))) {
+        locks_off(lk, "not a regular file");
+        return;
+    }
     int r = lock_byte(lk, 0, 1);
     if (r < 0 && errno == EINVAL && lk->fd >= 0) {
         lk->ofd = 0; /* a kernel without open file description locks */
@@ -637,13 +721,14 @@ static void locks_open(locks *lk, const char *outdir)
  * its own; a lock file replaced in the same folder is suspect. */
 static void lock_identity(const locks *lk, const char *outdir, char *buf, size_t size)
 {
-    struct stat dt;
-    if (lk->fd < 0 || stat(outdir, &dt)) {
+    struct stat dt, lt;
+    if (lk->fd < 0 || stat(outdir, &dt) || fstat(lk->fd, &lt)) {
         snprintf(buf, size, "%s", "");
         return;
     }
-    snprintf(buf, size, "%llu:%llu/%s", (unsigned long long)dt.st_dev,
-             (unsigned long long)dt.st_ino, lk->tag);
+    /* The lock file's inode too: a copy moved over it keeps the tag. */
+    snprintf(buf, size, "%llu:%llu/%llu/%s", (unsigned long long)dt.st_dev,
+             (unsigned long long)dt.st_ino, (unsigned long long)lt.st_ino, lk->tag);
 }
 
 /* Whether another process holds any of the runs [lo, hi) (one F_GETLK). */
@@ -715,6 +800,14 @@ static char *def_text(const sw_def *d, const char *hdr, const bt_opts *o, const 
              d->nruns, o->version ? o->version : "", integ_sundials_version(), lock);
     int bad = sb_add(&b, line, strlen(line)) || sb_add(&b, hdr, strlen(hdr)) ||
               sb_add(&b, "\n", 1) || sb_add(&b, d->canonical, strlen(d->canonical));
+    /* The file's own hash, last: an edit anywhere makes it damaged. */
+    char sum[65], tail[80];
+    if (!bad && b.len && b.s[b.len - 1] != '\n') bad = sb_add(&b, "\n", 1);
+    if (!bad) {
+        sw_sha256_hex(b.s, b.len, sum);
+        snprintf(tail, sizeof tail, "check=%s\n", sum);
+        bad = sb_add(&b, tail, strlen(tail));
+    }
     if (bad) {
         free(b.s);
         return NULL;
@@ -768,6 +861,14 @@ static cfii_status define(const sw_def *d, const char *outdir, const char *hdr, 
         }
         const char *slash = di.lock ? strchr(di.lock, '/') : NULL;
         const int same_dir = slash && !strncmp(di.lock, lock, (size_t)(slash - di.lock) + 1);
+        if (lk->fd < 0 && di.lock && *di.lock && !o->new_lock) {
+            cfii_msgf(msg,
+                      "%s/sweep.lock cannot serve as the lock of this sweep (%s), which was "
+                      "defined with one: a cfii process working in %s would not be seen. Mend "
+                      "it (remove it when no cfii works there), then run again with --new-lock",
+                      outdir, lk->why[0] ? lk->why : "no locks", outdir);
+            goto out;
+        }
         /* A folder copied or restored elsewhere records its own lock. */
         if (lk->fd >= 0 && di.lock && strcmp(di.lock, lock)) {
             if (same_dir && !o->new_lock) {
@@ -785,8 +886,9 @@ static cfii_status define(const sw_def *d, const char *outdir, const char *hdr, 
         }
     } else if (!access(defp, F_OK)) {
         cfii_msgf(msg,
-                  "%s is not a sweep definition that cfii wrote (damaged?), so the runs in %s "
-                  "belong to an unknown sweep: use another directory",
+                  "%s is not a sweep definition that this cfii wrote (damaged, edited, or an "
+                  "older cfii's), so the runs in %s belong to an unknown sweep: use another "
+                  "directory",
                   defp, outdir);
         goto out;
     } else if (has_rows(runs)) {
@@ -882,7 +984,7 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
     size_t *todo = NULL, ntodo = 0;
     pid_t *pids = NULL;
     size_t *pidk = NULL, *later = NULL, nlater = 0;
-    locks lk = {-1, 0, 0, ""};
+    locks lk = {-1, 0, 0, "", ""};
     int jobs = o->jobs > 0 ? o->jobs : 1;
     double t0 = cfii_now();
     const pid_t self = getpid();
@@ -928,7 +1030,7 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
 
     size_t next = 0, active = 0, done = 0;
     rc = CFII_OK;
-    int stopping = 0, waiting = 0;
+    int stopping = 0, waiting = 0, ioerr = 0;
     while (next < ntodo || active || nlater) {
         if (!stopping && o->stop && *o->stop) {
             /* Interrupted: start nothing more, end the running ones. */
@@ -1023,17 +1125,33 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
             continue;
         }
         if (!row) {
-            /* The run's process died without a result: record that. */
+            /* The run's process died without a result: record that. One
+             * that could not write its row (a full disk) is an I/O error,
+             * run again on resume. */
             char why[128];
+            const int io = WIFEXITED(st) && WEXITSTATUS(st) == CFII_EIO;
             if (WIFSIGNALED(st))
                 snprintf(why, sizeof why, "the run's process was killed by signal %d",
                          WTERMSIG(st));
+            else if (io)
+                snprintf(why, sizeof why, "the run's process could not write its row");
             else
                 snprintf(why, sizeof why, "the run's process exited with status %d and no result",
                          WEXITSTATUS(st));
-            row = result_row(d, k, NULL, nsub, "crashed", why);
+            row = result_row(d, k, NULL, nsub, io ? "io error" : "crashed", why);
             cfii_msg m;
-            if (row) of_write_text(rp, row, &m);
+            if (!row || of_write_text(rp, row, &m)) {
+                /* Not even that could be written: the sweep fails (exit 5),
+                 * and says why. */
+                if (!ioerr) {
+                    ioerr = 1;
+                    if (row)
+                        *msg = m;
+                    else
+                        cfii_msgf(msg, "out of memory");
+                    cfii_msg_prefix(msg, "run %zu: ", k);
+                }
+            }
         }
         unlock_byte(&lk, (off_t)k + 1);
         if (row && row_failed(row, 1 + sw_ncolumns(d))) res->failed++;
@@ -1054,6 +1172,11 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
         rc = CFII_EINTR;
         goto out;
     }
+    if (ioerr) {
+        cfii_msg_prefix(msg, "no summary written: ");
+        rc = CFII_EIO;
+        goto out;
+    }
     cfii_status rs = write_summary(d, outdir, hdr, o, res, msg);
     if (!rc) rc = rs;
     res->wall_time = cfii_now() - t0;
@@ -1069,21 +1192,64 @@ out:
     return rc;
 }
 
+/* ------------------------------------------------------------ the folder's files */
+
+/* Whether the file that path names (through its links: where an output
+ * named path would go) is one of the files of the sweep in dir: its
+ * sweep.def, its sweep.lock, any file in its runs/ folder and, with
+ * summaries, its summary.csv or the summary given. */
+static int is_sweep_file(const char *dir, const char *path, int summaries, const char *summary)
+{
+    static const char *const names[] = {"sweep.def", "sweep.lock", "summary.csv"};
+    char *t = of_target(path);
+    if (!t) return 1;
+    int hit = summary && of_same_file(t, summary);
+    for (size_t q = 0; !hit && q < (summaries ? 3u : 2u); q++) {
+        char *p = path_join(dir, names[q]);
+        hit = !p || of_same_file(t, p);
+        free(p);
+    }
+    if (!hit) {
+        char *runs = path_join(dir, "runs"), *slash = strrchr(t, '/');
+        char *folder = slash ? strndup(t, slash == t ? 1 : (size_t)(slash - t)) : cfii_strdup(".");
+        struct stat a, b;
+        hit =
+            !runs || !folder ||
+            (!stat(runs, &a) && !stat(folder, &b) && a.st_dev == b.st_dev && a.st_ino == b.st_ino);
+        free(folder);
+        free(runs);
+    }
+    free(t);
+    return hit;
+}
+
+cfii_status bt_check_input(const char *outdir, const bt_opts *o, const char *what, const char *path,
+                           cfii_msg *msg)
+{
+    char name[160], *summary = NULL;
+    if (o->nshard > 1) {
+        snprintf(name, sizeof name, "summary-shard-%d-of-%d.csv", o->shard, o->nshard);
+        if (!(summary = path_join(outdir, name))) return CFII_ENOMEM;
+    }
+    const int hit = is_sweep_file(outdir, path, 1, summary);
+    free(summary);
+    if (!hit) return CFII_OK;
+    cfii_msgf(msg, "the %s %s is one of the files the sweep writes in %s, which would replace it",
+              what, path, outdir);
+    return CFII_EUSAGE;
+}
+
 /* ------------------------------------------------------------ merge */
 
 static void fmt_id(char *buf, size_t size, size_t n, size_t k);
 
 /* Whether a row read for run k of n is whole: nfields fields (the
  * header's), the first the run's id. */
-static int row_intact(const char *row, size_t n, size_t k, size_t nfields)
+static int row_intact(const char *row, size_t n, size_t k, size_t nfields, size_t sf)
 {
-    char *f[4096], id[64];
-    const size_t nf = split_row(row, f, 4096);
+    char id[64];
     fmt_id(id, sizeof id, n, k);
-    const int ok = nf == nfields && !strcmp(f[0], id);
-    for (size_t i = 0; i < nf; i++)
-        free(f[i]);
-    return ok;
+    return row_whole(row, id, nfields, sf);
 }
 
 /* Run k's id in a sweep of n runs, as sw_run_id writes it. */
@@ -1111,19 +1277,7 @@ cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *n
             goto out;
         }
         /* The output is none of the inputs: a definition, a lock or a row. */
-        char *inputs[] = {path_join(dirs[i], "sweep.def"), path_join(dirs[i], "sweep.lock"),
-                          path_join(dirs[i], "runs/x")};
-        int clash = 0;
-        if (out && inputs[0] && inputs[1] && inputs[2]) {
-            clash = of_same_file(out, inputs[0]) || of_same_file(out, inputs[1]);
-            char *slash = strrchr(out, '/'),
-                 *odir = slash ? strndup(out, (size_t)(slash - out)) : cfii_strdup(".");
-            inputs[2][strlen(inputs[2]) - 2] = 0; /* DIR/runs */
-            if (odir && !clash) clash = of_same_file(odir, inputs[2]);
-            free(odir);
-        }
-        for (int q = 0; q < 3; q++)
-            free(inputs[q]);
+        const int clash = out && is_sweep_file(dirs[i], out, 0, NULL);
         if (clash) {
             cfii_msgf(msg, "-o %s is one of the files of the sweep in %s, which it would replace",
                       out, dirs[i]);
@@ -1158,9 +1312,12 @@ cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *n
             goto out;
         }
     }
+    size_t sfield = 0;
     {
         char *hf[4096];
         nfields = split_row(hdr, hf, 4096);
+        while (sfield < nfields && strcmp(hf[sfield], "status"))
+            sfield++;
         for (size_t i = 0; i < nfields; i++)
             free(hf[i]);
     }
@@ -1184,9 +1341,13 @@ cfii_status bt_merge(char *const *dirs, size_t ndirs, const char *out, size_t *n
             if (end != nm + len - 4 || k >= n) continue;
             char *p = path_join(runs, nm);
             char *row = p ? read_line(p) : NULL;
+            struct stat rst;
+            /* An empty file is a run not finished; one that is not one
+             * whole line (cut, or more than one) is damaged. */
+            const int cut = !row && p && !stat(p, &rst) && rst.st_size > 0;
             free(p);
-            if (!row) continue;
-            if (!row_intact(row, n, k, nfields)) {
+            if (!row && !cut) continue;
+            if (cut || !row_intact(row, n, k, nfields, sfield)) {
                 /* Cut or damaged (a full disk, a crash before the rows were
                  * durable): not a result. */
                 char idb[64], note[600];

@@ -220,8 +220,15 @@ static int cmd_run(const opts *o)
     else if (o->summary && of_same_file(o->summary, o->scenario))
         cfii_msgf(&clash, "--summary %s is the scenario itself, which the summary would replace",
                   o->summary);
-    else if (o->summary && strcmp(csv, "-") && of_same_file(o->summary, csv))
-        cfii_msgf(&clash, "--summary %s and the CSV %s are the same file", o->summary, csv);
+    else if (o->summary && strcmp(csv, "-") && strcmp(o->summary, "-") && of_meet(o->summary, csv))
+        cfii_msgf(&clash,
+                  "--summary %s and the CSV %s meet (the same file, through links, or one the "
+                  "other's NAME.partial)",
+                  o->summary, csv);
+    else if (o->summary && !strcmp(csv, "-") && of_is_stdout(o->summary))
+        cfii_msgf(&clash, "--summary %s is standard output, where the CSV goes (-o -)", o->summary);
+    else if (o->summary && !strcmp(o->summary, "-") && strcmp(csv, "-") && of_is_stdout(csv))
+        cfii_msgf(&clash, "-o %s is standard output, where the summary goes (--summary -)", csv);
     if (clash.text[0]) {
         free(csv);
         return usage_error("%s", clash.text);
@@ -241,6 +248,8 @@ static int cmd_run(const opts *o)
                     rc == CFII_EINTR ? "the interruption" : "the failure", res.csv_name);
     } else if (rc && rc != CFII_EBOUND) {
         fprintf(stderr, "cfii: %s\n", res.msg.text[0] ? res.msg.text : cfii_status_str(rc));
+        /* The summary failed after the CSV was written: it is whole. */
+        if (res.csv_complete) fprintf(stderr, "cfii: the CSV is complete: %s\n", res.csv_name);
     } else if (!o->quiet) {
         char bounds[80] = "";
         if (res.nexpect && rc == CFII_OK)
@@ -491,6 +500,12 @@ static int cmd_sweep(int ac, char **av)
     }
     bo.shard = shard;
     bo.nshard = nshard;
+    /* Nothing given is overwritten: not the scenario, nor the list file. */
+    if (bt_check_input(dir, &bo, "scenario", av[optind], &msg) ||
+        (list && bt_check_input(dir, &bo, "list file", list, &msg))) {
+        rc = usage_error("%s", msg.text);
+        goto out;
+    }
     bo.progress = !quiet && isatty(2);
     const char *scenario = av[optind];
     /* The scenario is read once: every run of this sweep is run from these

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <unistd.h>
 
 struct of_file {
@@ -23,29 +24,44 @@ struct of_file {
 };
 
 /* The file an output named path goes to: path itself or, for a symbolic
- * link, the file it names; NULL without memory. */
+ * link, the file it names at the end of its chain (a link to a file yet to
+ * be written: the name the last link holds, from that link's folder when
+ * relative); NULL without memory, or with errno ELOOP for a loop. */
 static char *output_target(const char *path, int in_place)
 {
     struct stat lst;
-    if (!in_place && lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode)) {
-        char *target = realpath(path, NULL), name[4096];
-        if (target) return target;
-        /* A link to a file yet to be written: the name it holds, from the
-         * link's folder when relative. */
-        ssize_t n = readlink(path, name, sizeof name - 1);
-        if (n > 0) {
-            name[n] = 0;
-            const char *slash = strrchr(path, '/');
-            if (name[0] == '/' || !slash) return cfii_strdup(name);
-            char *dir = cfii_strdup(path);
-            if (!dir) return NULL;
-            dir[slash - path] = 0;
-            target = cfii_join(dir, "/", name);
-            free(dir);
+    char *cur = cfii_strdup(path);
+    for (int hops = 0; cur && !in_place && lstat(cur, &lst) == 0 && S_ISLNK(lst.st_mode); hops++) {
+        char *target = realpath(cur, NULL), name[4096];
+        if (target) {
+            free(cur);
             return target;
         }
+        ssize_t n = hops < 40 ? readlink(cur, name, sizeof name - 1) : -1;
+        if (n <= 0) {
+            free(cur);
+            errno = ELOOP;
+            return NULL;
+        }
+        name[n] = 0;
+        const char *slash = strrchr(cur, '/');
+        char *next;
+        if (name[0] == '/' || !slash) {
+            next = cfii_strdup(name);
+        } else {
+            cur[slash - cur] = 0;
+            next = cfii_join(cur, "/", name);
+        }
+        free(cur);
+        cur = next;
     }
-    return cfii_strdup(path);
+    return cur;
+}
+
+char *of_target(const char *path)
+{
+    struct stat st;
+    return output_target(path, stat(path, &st) == 0 && !S_ISREG(st.st_mode));
 }
 
 /* Makes the folder that holds path durable (its entries: a rename). */
@@ -97,7 +113,13 @@ cfii_status of_open(const char *path, of_file **out, cfii_msg *msg)
     }
     struct stat st;
     o->in_place = stat(path, &st) == 0 && !S_ISREG(st.st_mode);
-    if (!(o->final = output_target(path, o->in_place))) goto fail;
+    if (!(o->final = output_target(path, o->in_place))) {
+        if (errno == ELOOP) {
+            cfii_msgf(msg, "cannot write %s: a loop of symbolic links", path);
+            rc = CFII_EIO;
+        }
+        goto fail;
+    }
     if (!(o->partial = cfii_join(o->final, "", o->in_place ? "" : ".partial"))) goto fail;
     if (o->in_place) {
         if (!(o->f = fopen(o->partial, "w"))) {
@@ -151,7 +173,7 @@ int of_complete(const of_file *o)
     return o && o->complete;
 }
 
-int of_is_stdout(const of_file *o)
+int of_to_stdout(const of_file *o)
 {
     return o && o->to_stdout;
 }
@@ -271,4 +293,27 @@ int of_same_file(const char *a, const char *b)
     free(ca);
     free(cb);
     return same;
+}
+
+int of_meet(const char *a, const char *b)
+{
+    char *ta = of_target(a), *tb = of_target(b);
+    char *pa = ta ? cfii_join(ta, "", ".partial") : NULL,
+         *pb = tb ? cfii_join(tb, "", ".partial") : NULL;
+    const int meet = !ta || !tb || !pa || !pb || of_same_file(ta, tb) || of_same_file(pa, tb) ||
+                     of_same_file(ta, pb);
+    free(ta);
+    free(tb);
+    free(pa);
+    free(pb);
+    return meet;
+}
+
+int of_is_stdout(const char *path)
+{
+    struct stat sp, so;
+    if (stat(path, &sp) || fstat(1, &so) || sp.st_dev != so.st_dev || sp.st_ino != so.st_ino)
+        return 0;
+    /* /dev/null takes any number of writers. */
+    return !(S_ISCHR(sp.st_mode) && major(sp.st_rdev) == 1 && minor(sp.st_rdev) == 3);
 }

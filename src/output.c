@@ -344,7 +344,7 @@ cfii_status out_open(cl_model *m, const scn_scenario *s, const char *csv_path, o
         if ((rc = of_open(csv_path, &r->of, msg))) goto out;
         r->f = of_stream(r->of);
         rc = CFII_ENOMEM;
-        if (!of_is_stdout(r->of) && (r->fbuf = malloc(1 << 16)))
+        if (!of_to_stdout(r->of) && (r->fbuf = malloc(1 << 16)))
             setvbuf(r->f, r->fbuf, _IOFBF, 1 << 16);
     }
     if (r->f) {
@@ -468,12 +468,12 @@ cfii_status out_check_expect(const out_run *r, FILE *err, cfii_msg *msg)
 
 int out_csv_complete(const out_run *r)
 {
-    return r && r->of && !of_is_stdout(r->of) && of_complete(r->of);
+    return r && r->of && !of_to_stdout(r->of) && of_complete(r->of);
 }
 
 const char *out_csv_name(const out_run *r)
 {
-    if (!r || !r->of || of_is_stdout(r->of)) return NULL;
+    if (!r || !r->of || of_to_stdout(r->of)) return NULL;
     return of_name(r->of);
 }
 

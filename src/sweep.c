@@ -279,6 +279,17 @@ static cfii_status appendf(char **buf, size_t *len, size_t *cap, const char *fmt
     }
 }
 
+void sw_sha256_hex(const char *text, size_t len, char hex[65])
+{
+    struct sha256_ctx sha;
+    uint8_t dig[SHA256_DIGEST_SIZE];
+    sha256_init(&sha);
+    sha256_update(&sha, len, (const uint8_t *)text);
+    sha256_digest(&sha, sizeof dig, dig);
+    for (size_t i = 0; i < sizeof dig; i++)
+        snprintf(hex + 2 * i, 3, "%02x", dig[i]);
+}
+
 /* The canonical text of the definition (also written to sweep.json) and its hash. */
 static cfii_status canonical(sw_def *d)
 {

@@ -233,7 +233,7 @@ for args in "s.yaml -o s.yaml" "s.yaml -o ./s.yaml" "s.yaml -o link.yaml" "s.yam
     # shellcheck disable=SC2086
     (cd "$dir/ow" && exec "$cfii" run $args -q --set time.end=0.01) >"$dir/out" 2>"$dir/err"
     rc=$?
-    [ "$rc" = 2 ] && grep -q "the scenario itself\|are the same file" "$dir/err" && ok ||
+    [ "$rc" = 2 ] && grep -q "the scenario itself\|meet (the same file" "$dir/err" && ok ||
         bad "run $args: exit $rc: $(cat "$dir/err")"
 done
 [ "$(cat "$dir/ow/s.yaml" | cksum)" = "$sum" ] && [ "$(cat "$dir/ow/e1.csv" | cksum)" = "$sum" ] &&

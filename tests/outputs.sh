@@ -22,6 +22,17 @@ scn="$src/scenarios/example1.yaml"
 short=(--set time.end=2)
 axes=("${short[@]}" --grid controller.defaults.k=4,5,6)
 same() { [ "$(strip_wall "$1")" = "$(strip_wall "$2")" ]; }
+# redef DEF PATTERN REPLACEMENT: edits sweep.def as another build of cfii
+# would have written it: the line replaced, its check= line made anew.
+redef() {
+    python3 - "$@" <<'PYEOF'
+import hashlib, re, sys
+path, pat, new = sys.argv[1:]
+lines = open(path).read().split("\n")[:-1]
+body = "\n".join(re.sub(pat, new, l) for l in lines if not l.startswith("check=")) + "\n"
+open(path, "w").write(body + "check=" + hashlib.sha256(body.encode()).hexdigest() + "\n")
+PYEOF
+}
 # drain FIFO: reads it to its end without waiting for a writer to come.
 drain() {
     python3 -c '
@@ -102,6 +113,47 @@ expect 5 "summary into a missing folder" "$cfii" run "$scn" "${short[@]}" -q -o 
 grep -q "cannot write $dir/nosum/missing/r.json: No such file or directory" "$dir/err" && ok || bad "missing folder message: $(cat "$dir/err")"
 [ -z "$(ls "$dir/nosum")" ] && ok || bad "left behind: $(ls "$dir/nosum")"
 
+# Outputs that meet: a CSV and a summary through a dangling link, the
+# summary at the CSV's .partial, -o - with the summary on standard output;
+# a sweep whose outputs would replace its scenario or list file.
+ln -s meet.csv "$dir/meet.link"
+expect 2 "CSV and summary through a dangling link" "$cfii" run "$scn" "${short[@]}" -q -o "$dir/meet.csv" --summary "$dir/meet.link"
+expect 2 "summary at the CSV's partial name" "$cfii" run "$scn" "${short[@]}" -q -o "$dir/meet.csv" --summary "$dir/meet.csv.partial"
+"$cfii" run "$scn" "${short[@]}" -q -o - --summary /dev/stdout >"$dir/mixed" 2>"$dir/err"
+[ $? = 2 ] && grep -q "is standard output, where the CSV goes" "$dir/err" && ok || bad "-o - --summary /dev/stdout: $(cat "$dir/err")"
+ln -s chain.b "$dir/chain.a"
+ln -s chain.c "$dir/chain.b"
+expect 0 "a chain of links" "$cfii" run "$scn" "${short[@]}" -q -o "$dir/chain.a"
+[ -L "$dir/chain.a" ] && [ -L "$dir/chain.b" ] && [ -f "$dir/chain.c" ] && ok || bad "a link of the chain replaced"
+ln -s loop.y "$dir/loop.x"
+ln -s loop.x "$dir/loop.y"
+expect 5 "a loop of links" "$cfii" run "$scn" "${short[@]}" -q -o "$dir/loop.x"
+[ -L "$dir/loop.x" ] && [ -L "$dir/loop.y" ] && ok || bad "a link of the loop replaced"
+mkdir "$dir/own"
+cp "$scn" "$dir/own/summary.csv"
+expect 2 "a sweep over its own scenario" "$cfii" sweep "$dir/own/summary.csv" -d "$dir/own" "${axes[@]}" -q
+grep -q "the scenario $dir/own/summary.csv is one of the files the sweep writes" "$dir/err" && ok || bad "own scenario: $(cat "$dir/err")"
+mkdir "$dir/own2"
+cp "$scn" "$dir/own2.yaml"
+ln -s ../own2.yaml "$dir/own2/summary.csv"
+expect 2 "a sweep whose summary links to its scenario" "$cfii" sweep "$dir/own2.yaml" -d "$dir/own2" "${axes[@]}" -q
+cmp -s "$scn" "$dir/own2.yaml" && ok || bad "the scenario was replaced"
+# A full disk while the runs write their rows (as root, on a small tmpfs):
+# exit 5 and the reason, not another process blamed.
+if [ "$(id -u)" = 0 ] && mkdir "$dir/full" && mount -t tmpfs -o size=128k tmpfs "$dir/full" 2>/dev/null; then
+    "$cfii" sweep "$scn" -d "$dir/full/s" "${axes[@]}" -q 2>/dev/null
+    head -c 200000 /dev/zero >"$dir/full/fill" 2>/dev/null
+    rm -f "$dir/full/s/runs/"*.row "$dir/full/s/summary.csv"
+    head -c 200000 /dev/zero >>"$dir/full/fill" 2>/dev/null
+    expect 5 "a sweep on a full disk" "$cfii" sweep "$scn" -d "$dir/full/s" "${axes[@]}" -q
+    grep -q "No space left on device" "$dir/err" && ok || bad "full disk: $(cat "$dir/err")"
+    umount "$dir/full"
+fi
+# The summary fails after the CSV is written (a full device): exit 5, and
+# the message says the CSV is whole.
+expect 5 "summary into /dev/full" "$cfii" run "$scn" "${short[@]}" -q -o "$dir/whole.csv" --summary /dev/full
+grep -q "the CSV is complete: $dir/whole.csv" "$dir/err" && ok || bad "/dev/full summary: $(cat "$dir/err")"
+
 # ---------------------------------------------------------------- one scenario per sweep
 # The file is edited while the sweep waits for runs 1 and 2 (held by
 # another process): they are run from the bytes the sweep read, so its
@@ -179,19 +231,45 @@ rm "$dir/copied/sweep.lock"
 expect 2 "a removed sweep.lock in a copied folder" "$cfii" sweep "$scn" -d "$dir/copied" "${axes[@]}" -q
 # Another build's sweep.def: a resume and a merge are refused.
 cp -r "$dir/ref" "$dir/build"
-sed -i 's/^cfii=.*/cfii=0.0.1/' "$dir/build/sweep.def"
+redef "$dir/build/sweep.def" '^cfii=.*' 'cfii=0.0.1'
 expect 2 "another build's sweep" "$cfii" sweep "$scn" -d "$dir/build" "${axes[@]}" -q
 grep -q "this sweep was defined by cfii 0.0.1 with SUNDIALS" "$dir/err" && ok || bad "build message: $(cat "$dir/err")"
 "$cfii" sweep "$scn" -d "$dir/sh1" "${axes[@]}" --shard 1/2 -q 2>/dev/null
 "$cfii" sweep "$scn" -d "$dir/sh2" "${axes[@]}" --shard 2/2 -q 2>/dev/null
 expect 0 "merge of two shards" "$cfii" merge -q -o "$dir/sh.csv" "$dir/sh1" "$dir/sh2"
-sed -i 's/^sundials=.*/sundials=5.0.0/' "$dir/sh2/sweep.def"
+redef "$dir/sh2/sweep.def" '^sundials=.*' 'sundials=5.0.0'
 expect 2 "merge of two builds" "$cfii" merge -q -o "$dir/sh.csv" "$dir/sh1" "$dir/sh2"
 grep -q "was run by cfii .* with SUNDIALS 5.0.0" "$dir/err" && ok || bad "merge build message: $(cat "$dir/err")"
+
+# Any other edit of sweep.def makes it damaged (its check= line): a
+# resume and a merge are refused, not run with the edited count.
+cp -r "$dir/ref" "$dir/edited"
+sed -i 's/^runs=3$/runs=2/' "$dir/edited/sweep.def"
+expect 2 "an edited sweep.def" "$cfii" sweep "$scn" -d "$dir/edited" "${axes[@]}" -q
+grep -q "is not a sweep definition that this cfii wrote (damaged, edited" "$dir/err" && ok || bad "edited def: $(cat "$dir/err")"
+expect 5 "merge an edited sweep.def" "$cfii" merge -q -o "$dir/e.csv" "$dir/edited"
+# sweep.lock replaced by a copy of itself, by a folder, by a link: refused.
+for how in copy folder link; do
+    "$cfii" sweep "$scn" -d "$dir/lock-$how" "${axes[@]}" -q 2>/dev/null
+    l="$dir/lock-$how/sweep.lock"
+    case $how in
+    copy) cp "$l" "$l.new" && mv "$l.new" "$l" ;;
+    folder) rm "$l" && mkdir "$l" ;;
+    link) mv "$l" "$l.old" && ln -s sweep.lock.old "$l" ;;
+    esac
+    expect 2 "sweep.lock replaced by a $how" "$cfii" sweep "$scn" -d "$dir/lock-$how" "${axes[@]}" -q
+done
 
 # ---------------------------------------------------------------- merge's inputs
 cp -r "$dir/ref" "$dir/damaged"
 cut -d, -f1-6 "$dir/ref/runs/r0001.row" >"$dir/damaged/runs/r0001.row"
+# A row whose fields are right in number and id but not in kind, or with a
+# second line, is damaged too.
+cp -r "$dir/ref" "$dir/damaged2"
+sed -i 's/,ok,/,okay,/' "$dir/damaged2/runs/r0000.row"
+cat "$dir/ref/runs/r0001.row" >>"$dir/damaged2/runs/r0001.row"
+expect 1 "merge rows of the wrong kind" "$cfii" merge -q -o "$dir/d2.csv" "$dir/damaged2"
+grep -q "2 rows are damaged (r0000 (in $dir/damaged2), r0001" "$dir/err" && ok || bad "damaged kinds: $(cat "$dir/err")"
 expect 1 "merge a damaged row" "$cfii" merge -q -o "$dir/d.csv" "$dir/damaged"
 grep -q "1 row is damaged (r0001 (in $dir/damaged))" "$dir/err" && ok || bad "damaged message: $(cat "$dir/err")"
 [ ! -e "$dir/d.csv" ] && ok || bad "merge wrote a summary over a damaged row"
@@ -202,6 +280,11 @@ expect 2 "merge -o sweep.def" "$cfii" merge -q -o "$dir/inputs/sweep.def" "$dir/
 expect 2 "merge -o a row" "$cfii" merge -q -o "$dir/inputs/runs/r0000.row" "$dir/inputs"
 grep -q "is one of the files of the sweep in" "$dir/err" && ok || bad "input message: $(cat "$dir/err")"
 expect 2 "merge -o a new file among the rows" "$cfii" merge -q -o "$dir/inputs/runs/new.csv" "$dir/inputs"
+ln -s inputs/runs/r0000.row "$dir/row.link"
+expect 2 "merge -o a link to a row" "$cfii" merge -q -o "$dir/row.link" "$dir/inputs"
+ln -s inputs/runs/r9999.row "$dir/dangling.link"
+expect 2 "merge -o a dangling link into the rows" "$cfii" merge -q -o "$dir/dangling.link" "$dir/inputs"
+[ ! -e "$dir/inputs/runs/r9999.row" ] && ok || bad "merge planted a file among the rows"
 cmp -s "$dir/def.before" "$dir/inputs/sweep.def" && cmp -s "$dir/row.before" "$dir/inputs/runs/r0000.row" && ok || bad "an input replaced by merge"
 
 # ---------------------------------------------------------------- signals at set-up

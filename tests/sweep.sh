@@ -228,7 +228,7 @@ rm "$dir/nodef/sweep.def"
 cp -r "$dir/full" "$dir/baddef"
 echo "garbage" >"$dir/baddef/sweep.def"
 "$cfii" sweep "$scn" -d "$dir/baddef" "${axes[@]}" -q 2>"$dir/err"
-[ $? = 2 ] && grep -q "is not a sweep definition that cfii wrote" "$dir/err" && ok || bad "bad sweep.def: $(cat "$dir/err")"
+[ $? = 2 ] && grep -q "is not a sweep definition that this cfii wrote" "$dir/err" && ok || bad "bad sweep.def: $(cat "$dir/err")"
 [ "$(cat "$dir/baddef/sweep.def")" = garbage ] && cmp -s "$dir/full/runs/r0000.row" "$dir/nodef/runs/r0000.row" && ok ||
     bad "a refused sweep changed its folder"
 

@@ -55,6 +55,11 @@ int bt_default_jobs(void);
 cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames, size_t nsub,
                      const bt_opts *o, bt_result *res, cfii_msg *msg);
 
+/* Refuses (CFII_EUSAGE, with a message) an input of the sweep (what: "scenario",
+ * "list file") that is one of the files the sweep writes in outdir. */
+cfii_status bt_check_input(const char *outdir, const bt_opts *o, const char *what, const char *path,
+                           cfii_msg *msg);
+
 /* Joins the runs of one sweep found in dirs into one summary (out, or
  * dirs[0]/summary.csv). Missing or doubled runs, or a run that ended in an I/O error, make it fail
  * (CFII_EBOUND, the message lists them) and write nothing. */

@@ -41,7 +41,7 @@ const char *of_name(const of_file *o);
 int of_complete(const of_file *o);
 
 /* Whether the output is standard output. */
-int of_is_stdout(const of_file *o);
+int of_to_stdout(const of_file *o);
 
 /* Ends a complete output: flushes, makes it durable, gives it its final
  * name and makes that durable. On failure (CFII_EIO, the name and reason in
@@ -61,6 +61,20 @@ void of_free(of_file *o);
 /* Writes text (and a newline unless it ends in one) to path as one output:
  * of_open, then of_commit. */
 cfii_status of_write_text(const char *path, const char *text, cfii_msg *msg);
+
+/* The file an output named path would be written to (a link's target at
+ * the end of its chain, or path itself), as a new string; NULL without
+ * memory or for a loop of links. For checks that two names meet. */
+char *of_target(const char *path);
+
+/* Whether outputs named a and b would meet: the same file at the end of
+ * their links, or one at the other's NAME.partial (1 also when either
+ * cannot be told: a loop of links, no memory). */
+int of_meet(const char *a, const char *b);
+
+/* Whether path names the file standard output is (not /dev/null, which
+ * takes any number of writers). */
+int of_is_stdout(const char *path);
 
 /* Whether the paths a and b name the same file: the same device and inode
  * when both exist (never for a character device such as /dev/null, which

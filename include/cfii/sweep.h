@@ -65,6 +65,9 @@ cfii_status sw_run_values(const sw_def *d, size_t k, char ***vals, size_t *n);
 size_t sw_ncolumns(const sw_def *d);
 const char *sw_column(const sw_def *d, size_t i);
 
+/* The SHA-256 of text's len bytes as 64 hex digits and a NUL. */
+void sw_sha256_hex(const char *text, size_t len, char hex[65]);
+
 /* "r0042": the stable id of run k. */
 void sw_run_id(const sw_def *d, size_t k, char *buf, size_t size);
 
