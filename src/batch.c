@@ -1076,6 +1076,16 @@ cfii_status bt_sweep(const sw_def *d, const char *outdir, char *const *subnames,
                 signal(SIGHUP, SIG_DFL);
                 signal(SIGPIPE, SIG_DFL);
                 if (prctl(PR_SET_PDEATHSIG, SIGKILL) || getppid() != self) _exit(CFII_EINTR);
+                /* The sweep's bookkeeping is not the run's: freed, so that
+                 * nothing the run's process holds is lost to a leak check
+                 * (which register still points to it is the compiler's). */
+                free(todo);
+                free(later);
+                free(have);
+                free(pids);
+                free(pidk);
+                free(hdr);
+                free(runs);
                 _exit(child_run(d, k, outdir, subnames, nsub, o));
             }
             size_t slot = 0;
