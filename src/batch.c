@@ -834,13 +834,15 @@ static cfii_status define(const sw_def *d, const char *outdir, const char *hdr, 
                 goto out;
             }
             const char *old_sha = strstr(di.canonical, "scenario_sha256=");
-            if (!strcmp(was, now))
+            const int same_file = old_sha && !strncmp(old_sha + 16, d->sha256, 64);
+            if (!same_file)
                 cfii_msgf(msg,
                           "%s: the scenario %s has changed since this sweep was defined there "
-                          "(SHA-256 %.12s then, %.12s now): every run of a sweep uses the "
+                          "(SHA-256 %.12s then, %.12s now%s): every run of a sweep uses the "
                           "scenario it was defined with; restore the file, or use another "
                           "directory",
-                          outdir, d->scenario, old_sha ? old_sha + 16 : "?", d->sha256);
+                          outdir, d->scenario, old_sha ? old_sha + 16 : "?", d->sha256,
+                          strcmp(was, now) ? "; the sweep it defines has changed too" : "");
             else
                 cfii_msgf(msg,
                           "%s holds another sweep (id %.12s, this one %.12s): use another "
