@@ -14,6 +14,7 @@ foreach(t expr numfmt controller scenario closedloop example1 paper sweep refere
 endforeach()
 
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
+add_test(NAME metrics COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/metrics.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME bounds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bounds.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME chain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/chain.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
@@ -62,8 +63,8 @@ add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJ
 # The quick subset (ctest -L quick): the unit and simulation suites and the
 # command line, no valgrind, SLURM, plots or large runs; what CI runs as an
 # ordinary user.
-set_tests_properties(expr numfmt controller scenario closedloop example1 paper sweep reference cli bounds
-                     sweep_cli outputs submit install PROPERTIES LABELS quick)
+set_tests_properties(expr numfmt controller scenario closedloop example1 paper sweep reference cli metrics
+                     bounds sweep_cli outputs submit install PROPERTIES LABELS quick)
 # No time limit on any test (ctest's default is 1500 s).
 get_property(all DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all} PROPERTIES TIMEOUT 0)
