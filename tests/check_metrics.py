@@ -63,8 +63,6 @@ from decimal import Decimal, InvalidOperation
 
 JSON_DIGITS = 10  # what cfii prints in its JSON (observed; not documented)
 ULP = 2.0 ** -52
-METRICS = ("max_abs_e", "max_abs_e_after_settle", "iae", "ise", "rms_e_after_settle", "time_saturated",
-           "control_energy")
 
 
 class Unusable(Exception):
@@ -129,14 +127,65 @@ def fmt(x):
 
 
 class Run:
-    pass
+    """A CSV's samples: t and its rounding (t, a), the columns read so far, and
+    the values computed from them (memo)."""
+
+    def __init__(self, path, prec):
+        try:
+            with open(path, newline="", encoding="utf-8") as f:
+                rows = list(csv.reader(f))
+        except (OSError, UnicodeDecodeError, csv.Error) as e:
+            raise Unusable(f"{path}: {getattr(e, 'strerror', None) or e}")
+        if not rows:
+            raise Unusable(f"{path}: empty, no header row")
+        header = rows[0]
+        if not header or header[0] != "t":
+            raise Unusable(f"{path}: the first column is not t")
+        if len(set(header)) != len(header):
+            raise Unusable(f"{path}: a column name twice")
+        self.text = rows[1:]
+        if not self.text:
+            raise Unusable(f"{path}: a header but no samples")
+        for n, row in enumerate(self.text, 2):
+            if len(row) != len(header):
+                raise Unusable(f"{path}:{n}: {len(row)} fields, the header has {len(header)}")
+        self.col = {name: i for i, name in enumerate(header)}
+        self.path, self.prec = path, prec
+        self.cache, self.memo = {}, {}
+        self.t, self.a = self.column("t")
+        for k in range(1, len(self.t)):
+            if not self.t[k] > self.t[k - 1]:
+                raise Unusable(f"{path}:{k + 2}: t does not increase")
+        self.N = len(self.t) - 1
+
+    def column(self, name):
+        """The column's values and the half units of their last digits."""
+        if name in self.cache:
+            return self.cache[name]
+        if name not in self.col:
+            raise Unusable(f"{self.path}: no column '{name}'")
+        j = self.col[name]
+        x, h = [], []
+        for n, row in enumerate(self.text, 2):
+            s = row[j]
+            try:
+                v = float(s)
+                if not math.isfinite(v):
+                    raise ValueError
+                # and the conversion of the decimal to a double, but for 17 digits
+                h.append(half_unit(s, self.prec) + abs(v) * (0 if self.prec >= 17 else 2.0 ** -53))
+            except ValueError:
+                raise Unusable(f"{self.path}:{n}: {name}: '{s}' is not a finite number")
+            x.append(v)
+        self.cache[name] = (x, h)
+        return x, h
 
 
 _runs = {}
 
 
 def read_csv(path, prec):
-    """The CSV's samples (read once per file, precision and version of the file)."""
+    """The CSV's samples, read once per file (its version) and precision."""
     try:
         st = os.stat(path)
         key = (path, prec, st.st_ino, st.st_size, st.st_mtime_ns) if os.path.isfile(path) else None
@@ -144,68 +193,10 @@ def read_csv(path, prec):
         key = None
     if key in _runs:
         return _runs[key]
-    r = _read_csv(path, prec)
+    r = Run(path, prec)
     if key:
         _runs[key] = r
     return r
-
-
-def _read_csv(path, prec):
-    r = Run()
-    r.memo = {}
-    try:
-        with open(path, newline="", encoding="utf-8") as f:
-            rows = list(csv.reader(f))
-    except (OSError, UnicodeDecodeError, csv.Error) as e:
-        raise Unusable(f"{path}: {getattr(e, 'strerror', None) or e}")
-    if not rows:
-        raise Unusable(f"{path}: empty, no header row")
-    header = rows[0]
-    if not header or header[0] != "t":
-        raise Unusable(f"{path}: the first column is not t")
-    if len(set(header)) != len(header):
-        raise Unusable(f"{path}: a column name twice")
-    data = rows[1:]
-    if not data:
-        raise Unusable(f"{path}: a header but no samples")
-    r.col = {name: i for i, name in enumerate(header)}
-    r.text = data
-    for n, row in enumerate(data, 2):
-        if len(row) != len(header):
-            raise Unusable(f"{path}:{n}: {len(row)} fields, the header has {len(header)}")
-    r.path = path
-    r.prec = prec
-    r.cache = {}
-    r.t, r.a = r.column("t")
-    for k in range(1, len(r.t)):
-        if not r.t[k] > r.t[k - 1]:
-            raise Unusable(f"{path}:{k + 2}: t does not increase")
-    r.N = len(r.t) - 1
-    return r
-
-
-def _column(self, name):
-    if name in self.cache:
-        return self.cache[name]
-    if name not in self.col:
-        raise Unusable(f"{self.path}: no column '{name}'")
-    j = self.col[name]
-    x, h = [], []
-    for n, row in enumerate(self.text, 2):
-        s = row[j]
-        try:
-            v = float(s)
-            if not math.isfinite(v):
-                raise ValueError
-            h.append(half_unit(s, self.prec) + abs(v) * (0 if self.prec >= 17 else 2.0 ** -53))
-        except ValueError:
-            raise Unusable(f"{self.path}:{n}: {name}: '{s}' is not a finite number")
-        x.append(v)
-    self.cache[name] = (x, h)
-    return x, h
-
-
-Run.column = _column
 
 
 # ---- intervals: a list of alternatives, each None (no value) or (lo, nominal, hi)
@@ -489,6 +480,8 @@ def main(argv):
     # per candidate first sample K after it, those that do.
     fixed, settle = {}, {}
     for S in sorted(summ["subsystems"]):
+        if not isinstance(limits[S], Num):
+            raise Unusable(f"{where}: subsystem {S}: no limit")
         uM, uM_h = input_num(limits[S], fz)
         m, sm = memo(r, ("subsystem", S, uM, uM_h, tuple(Ks), ts, ts_h), subsystem, r, S, uM, uM_h, Ks, ts, ts_h)
         fixed[S] = m
