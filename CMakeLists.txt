@@ -208,7 +208,7 @@ add_library(cfii_core STATIC
   src/error.c src/ofile.c src/expr.c src/linalg.c src/controller.c src/sparsity.c src/closedloop.c
   src/scenario.c src/scn_yaml.c src/scn_sections.c src/scn_gains.c src/scn_set.c
   src/integrator.c src/integ_nls.c src/integ_direct.c src/integ_dense.c src/integ_klu.c
-  src/output.c src/run.c src/sweep.c src/batch.c src/cli.c
+  src/output.c src/run.c src/sweep.c src/sched.c src/batch.c src/cli.c
   src/numfmt.cc)
 target_include_directories(cfii_core PUBLIC include)
 if(CFII_KLU AND KLU_INCLUDE_DIR)

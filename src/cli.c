@@ -21,6 +21,7 @@
 #include "cfii/output.h"
 #include "cfii/run.h"
 #include "cfii/scenario.h"
+#include "cfii/sched.h"
 
 #ifndef CFII_VERSION
 #define CFII_VERSION "0.0.0"
@@ -31,7 +32,8 @@ static const char usage_text[] =
     "       cfii check SCENARIO [--json FILE] [--set PATH=VALUE]...\n"
     "       cfii sweep SCENARIO -d OUTDIR [--grid PATH=V1,V2,...]... [--random "
     "PATH=LO:HI[:log]]...\n"
-    "                  [--samples N] [--seed S] [--list FILE] [--jobs N] [--shard I/N]\n"
+    "                  [--samples N] [--seed S] [--list FILE] [--jobs N]\n"
+    "                  [--shard I/N | [--shard-index I] --shards N|FIRST-LAST[:STEP]]\n"
     "                  [--keep-csv] [--fresh] [--new-lock] [--set PATH=VALUE]... [--quiet]\n"
     "       cfii merge [-o SUMMARY.csv] OUTDIR...\n"
     "       cfii --help | --version\n"
@@ -63,7 +65,13 @@ static const char usage_text[] =
     "  --list FILE         one run per line of PATH=VALUE words\n"
     "  -j, --jobs N        runs at once (default: the CPUs this process may use: its\n"
     "                      affinity, within a cgroup's CPU quota)\n"
-    "  --shard I/N         only the I-th of N shares (default: from SLURM_ARRAY_TASK_ID)\n"
+    "  --shard I/N         only the I-th of N shares (default: from the job-array variables\n"
+    "                      of SLURM, PBS, Torque, Grid Engine, LSF or Flux, if set)\n"
+    "  --shards N          the array's tasks where the scheduler does not say (PBS, Torque,\n"
+    "                      Flux): N for the indices 0 to N-1, or FIRST-LAST[:STEP] as given\n"
+    "                      to qsub -J; the task's place among them is its share\n"
+    "  --shard-index I     the task's index, for a scheduler that sets no variable\n"
+    "                      (HTCondor: --shard-index $(Process) --shards N)\n"
     "  --keep-csv          keep each run's CSV in OUTDIR/runs\n"
     "  --new-lock          take up a sweep whose OUTDIR/sweep.lock was removed or replaced\n"
     "                      (only when no other cfii process works in OUTDIR)\n"
@@ -288,76 +296,6 @@ static int parse_whole(const char *s, unsigned long long lo, unsigned long long 
     return 1;
 }
 
-/* SLURM's variable name as a whole number (0 to INT_MAX) into *v; 0 when
- * it is unset or empty (*v untouched), 1 when read, -1 when it is not such
- * a number. */
-static int slurm_long(const char *name, long *v)
-{
-    const char *s = getenv(name);
-    if (!s || !*s) return 0;
-    unsigned long long x;
-    if (!parse_whole(s, 0, INT_MAX, &x)) return -1;
-    *v = (long)x;
-    return 1;
-}
-
-/* The shard from SLURM's job-array variables, when SLURM_ARRAY_TASK_ID is
- * set: the task's place in the array's indices MIN, MIN + STEP, ... MAX
- * (--array=0-7, --array=1-9:2). 0 when it is unset; -1, with the reason in
- * why, when the variables are not numbers or the indices not one range with
- * one step (--array=1,2,5), where the place cannot be told. */
-static int slurm_shard(int *shard, int *nshard, cfii_msg *why)
-{
-    static const char *const names[] = {"SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN",
-                                        "SLURM_ARRAY_TASK_MAX", "SLURM_ARRAY_TASK_STEP",
-                                        "SLURM_ARRAY_TASK_COUNT"};
-    long v[5] = {0, 0, 0, 1, 0};
-    int got[5];
-    for (int k = 0; k < 5; k++)
-        if ((got[k] = slurm_long(names[k], &v[k])) < 0) {
-            cfii_msgf(why, "%s=%s is not a whole number from 0 to %d", names[k], getenv(names[k]),
-                      INT_MAX);
-            return -1;
-        }
-    if (!got[0]) return 0;
-    const long id = v[0], lo = v[1], step = v[3];
-    if (step < 1) {
-        cfii_msgf(why, "SLURM_ARRAY_TASK_STEP=%ld is not a step", step);
-        return -1;
-    }
-    long n = got[4] ? v[4] : got[2] ? (v[2] - lo) / step + 1 : 0;
-    if (n < 1) {
-        cfii_msgf(why,
-                  "SLURM_ARRAY_TASK_ID=%ld, but neither SLURM_ARRAY_TASK_COUNT nor "
-                  "SLURM_ARRAY_TASK_MAX says how many tasks there are",
-                  id);
-        return -1;
-    }
-    if (n > SW_MAX_SHARDS) {
-        cfii_msgf(why, "the array's %ld tasks are more shares than --shard takes (%d)", n,
-                  SW_MAX_SHARDS);
-        return -1;
-    }
-    if (got[2] && v[2] - lo != (n - 1) * step) {
-        cfii_msgf(why,
-                  "the array's indices %ld to %ld are not %ld tasks %ld apart (an array of a "
-                  "list, such as --array=1,2,5?): its tasks cannot be mapped to shares; use "
-                  "--array=0-%ld, or --shard",
-                  lo, v[2], n, step, n - 1);
-        return -1;
-    }
-    if (id < lo || (id - lo) % step || (id - lo) / step >= n) {
-        cfii_msgf(why,
-                  "SLURM_ARRAY_TASK_ID=%ld is not one of the array's indices %ld, %ld, ... "
-                  "(%ld tasks)",
-                  id, lo, lo + step, n);
-        return -1;
-    }
-    *shard = (int)((id - lo) / step + 1);
-    *nshard = (int)n;
-    return 1;
-}
-
 static int cmd_sweep(int ac, char **av)
 {
     static const struct option lo[] = {{"dir", required_argument, NULL, 'd'},
@@ -368,6 +306,8 @@ static int cmd_sweep(int ac, char **av)
                                        {"list", required_argument, NULL, 'l'},
                                        {"jobs", required_argument, NULL, 'j'},
                                        {"shard", required_argument, NULL, 'h'},
+                                       {"shards", required_argument, NULL, 'H'},
+                                       {"shard-index", required_argument, NULL, 'I'},
                                        {"keep-csv", no_argument, NULL, 'k'},
                                        {"fresh", no_argument, NULL, 'f'},
                                        {"resume", no_argument, NULL, 'R'},
@@ -376,6 +316,8 @@ static int cmd_sweep(int ac, char **av)
                                        {"new-lock", no_argument, NULL, 'L'},
                                        {NULL, 0, NULL, 0}};
     int rc = -1, c, shard = 0, nshard = 0, seed_given = 0, quiet = 0;
+    long long shard_index = -1;
+    sched_range shards, *shards_given = NULL;
     long samples = 0;
     unsigned long long seed = 0;
     const char *dir = NULL, *list = NULL;
@@ -465,6 +407,15 @@ static int cmd_sweep(int ac, char **av)
         case 'h':
             if (sw_parse_shard(optarg, &shard, &nshard, &msg)) rc = usage_error("%s", msg.text);
             break;
+        case 'H':
+            if (sched_parse_shards(optarg, &shards, &msg))
+                rc = usage_error("%s", msg.text);
+            else
+                shards_given = &shards;
+            break;
+        case 'I':
+            if (sched_parse_index(optarg, &shard_index, &msg)) rc = usage_error("%s", msg.text);
+            break;
         default:
             rc = option_error(c, av);
             break;
@@ -480,14 +431,25 @@ static int cmd_sweep(int ac, char **av)
         rc = usage_error("%s", "sweep needs an output directory (-d OUTDIR)");
         goto out;
     }
+    if (nshard && (shards_given || shard_index >= 0)) {
+        rc = usage_error("%s", "--shard I/N is the share itself: give it without --shards and "
+                               "--shard-index");
+        goto out;
+    }
+    if (shard_index >= 0 && !shards_given) {
+        rc = usage_error("%s", "--shard-index needs --shards (N, or the array's range "
+                               "FIRST-LAST[:STEP])");
+        goto out;
+    }
+    /* Else the scheduler's job-array variables (or --shard-index) and
+     * --shards choose; nothing: the whole sweep. */
     if (!nshard) {
         cfii_msg why = {{0}};
-        int got = slurm_shard(&shard, &nshard, &why);
-        if (got < 0) {
+        if (sched_shard(shard_index, shards_given, &shard, &nshard, &why)) {
             rc = usage_error("%s", why.text);
             goto out;
         }
-        if (!got) shard = nshard = 1;
+        if (!nshard) shard = nshard = 1;
     }
     bo.shard = shard;
     bo.nshard = nshard;
