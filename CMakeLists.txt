@@ -294,9 +294,11 @@ message(STATUS "cfii program linked statically: ${CFII_EXE_STATIC}")
 # Installed like a native tool: cmake --install build --prefix PREFIX puts
 # the program in PREFIX/bin, its man page in PREFIX/share/man/man1, the
 # paper's scenarios in PREFIX/share/cfii/scenarios, the user scripts in
-# PREFIX/share/cfii/scripts and share/cfii/slurm, and wrappers that run them
-# from any folder in PREFIX/bin (cfii-plot, cfii-plot-sweep,
-# cfii-check-bounds, cfii-slurm-submit). The wrappers find the data folder
+# PREFIX/share/cfii/scripts, the batch systems' templates in
+# share/cfii/slurm, pbs, gridengine, lsf and htcondor, and wrappers that run
+# them from any folder in PREFIX/bin (cfii-plot, cfii-plot-sweep,
+# cfii-check-bounds, cfii-slurm-submit, cfii-pbs-submit, cfii-sge-submit,
+# cfii-lsf-submit, cfii-condor-submit). The wrappers find the data folder
 # relative to themselves, so the tree can be moved.
 include(GNUInstallDirs)
 install(TARGETS cfii RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -316,11 +318,22 @@ file(WRITE ${PROJECT_BINARY_DIR}/wrappers/cfii-bindir "${SCRIPTS_TO_BIN}\n")
 install(FILES ${PROJECT_BINARY_DIR}/wrappers/cfii-bindir DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
 install(PROGRAMS scripts/slurm/submit.sh scripts/slurm/sweep.sbatch scripts/slurm/merge.sbatch
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/slurm)
+install(PROGRAMS scripts/pbs/submit.sh scripts/pbs/sweep.pbs scripts/pbs/merge.pbs
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/pbs)
+install(PROGRAMS scripts/gridengine/submit.sh scripts/gridengine/sweep.sge scripts/gridengine/merge.sge
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/gridengine)
+install(PROGRAMS scripts/lsf/submit.sh scripts/lsf/sweep.lsf scripts/lsf/merge.lsf
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/lsf)
+install(PROGRAMS scripts/htcondor/submit.sh scripts/htcondor/sweep.sh scripts/htcondor/merge.sh
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/htcondor)
+install(FILES scripts/htcondor/sweep.sub DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/htcondor)
 file(RELATIVE_PATH WRAPPER_REL ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR})
 foreach(w "cfii-plot|scripts/plot.py|\"\${CFII_PYTHON:-python3}\""
           "cfii-plot-sweep|scripts/plot-sweep.py|\"\${CFII_PYTHON:-python3}\""
           "cfii-check-bounds|scripts/check_bounds.py|\"\${CFII_PYTHON:-python3}\""
-          "cfii-slurm-submit|slurm/submit.sh|bash")
+          "cfii-slurm-submit|slurm/submit.sh|bash" "cfii-pbs-submit|pbs/submit.sh|bash"
+          "cfii-sge-submit|gridengine/submit.sh|bash" "cfii-lsf-submit|lsf/submit.sh|bash"
+          "cfii-condor-submit|htcondor/submit.sh|bash")
   string(REPLACE "|" ";" w "${w}")
   list(GET w 0 WRAPPER_NAME)
   list(GET w 1 WRAPPER_WHAT)

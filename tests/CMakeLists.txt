@@ -21,6 +21,7 @@ add_test(NAME sweep_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh $<TARG
 add_test(NAME outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/outputs.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME schedulers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/schedulers.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME submit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/submit.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
+add_test(NAME submit_schedulers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/submit-schedulers.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 # valgrind's memcheck replaces malloc only in a dynamically linked program,
 # and LD_PRELOAD (tests/nomem.sh) needs one too: when cfii is linked
@@ -64,7 +65,7 @@ add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJ
 # command line, no valgrind, SLURM, plots or large runs; what CI runs as an
 # ordinary user.
 set_tests_properties(expr numfmt controller scenario closedloop example1 paper sweep reference cli bounds
-                     sweep_cli schedulers outputs submit install PROPERTIES LABELS quick)
+                     sweep_cli schedulers outputs submit submit_schedulers install PROPERTIES LABELS quick)
 # No time limit on any test (ctest's default is 1500 s).
 get_property(all DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all} PROPERTIES TIMEOUT 0)

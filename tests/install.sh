@@ -17,11 +17,19 @@ for f in bin/cfii bin/cfii-plot bin/cfii-plot-sweep bin/cfii-check-bounds bin/cf
     share/cfii/scenarios/example2_usv.yaml share/cfii/scripts/plot.py share/cfii/scripts/cfiiplot.py \
     share/cfii/scripts/plot-sweep.py share/cfii/scripts/cfii-bindir share/cfii/scripts/cfiicsv.py \
     share/cfii/scripts/check_bounds.py share/cfii/slurm/sweep.sbatch share/cfii/slurm/merge.sbatch \
-    share/cfii/slurm/submit.sh; do
+    share/cfii/slurm/submit.sh share/cfii/pbs/submit.sh share/cfii/pbs/sweep.pbs share/cfii/pbs/merge.pbs \
+    share/cfii/gridengine/submit.sh share/cfii/gridengine/sweep.sge share/cfii/gridengine/merge.sge \
+    share/cfii/lsf/submit.sh share/cfii/lsf/sweep.lsf share/cfii/lsf/merge.lsf \
+    share/cfii/htcondor/submit.sh share/cfii/htcondor/sweep.sh share/cfii/htcondor/merge.sh \
+    share/cfii/htcondor/sweep.sub bin/cfii-pbs-submit bin/cfii-sge-submit bin/cfii-lsf-submit \
+    bin/cfii-condor-submit; do
     [ -f "$prefix/$f" ] && ok || bad "not installed: $f"
 done
 for f in bin/cfii bin/cfii-plot bin/cfii-plot-sweep bin/cfii-check-bounds bin/cfii-slurm-submit \
-    share/cfii/scripts/plot-sweep.py share/cfii/slurm/submit.sh share/cfii/slurm/merge.sbatch; do
+    share/cfii/scripts/plot-sweep.py share/cfii/slurm/submit.sh share/cfii/slurm/merge.sbatch \
+    share/cfii/pbs/sweep.pbs share/cfii/pbs/merge.pbs share/cfii/gridengine/sweep.sge \
+    share/cfii/htcondor/sweep.sh share/cfii/htcondor/merge.sh bin/cfii-pbs-submit bin/cfii-sge-submit \
+    bin/cfii-lsf-submit bin/cfii-condor-submit; do
     [ -x "$prefix/$f" ] && ok || bad "not executable: $f"
 done
 # A dynamically linked cfii finds every shared library without
@@ -52,8 +60,10 @@ used_from() {
     grep -q "holds" "$dir/out" && ok || bad "check-bounds: $(cat "$dir/out" "$dir/err")"
     expect 1 "cfii-check-bounds: a bound that breaks" \
         cfii-check-bounds example1.csv --signal s1.e --after 10 --max-abs 0.001
-    expect 2 "cfii-slurm-submit without arguments" cfii-slurm-submit
-    grep -q "usage:" "$dir/err" && ok || bad "submit usage: $(cat "$dir/err")"
+    for w in cfii-slurm-submit cfii-pbs-submit cfii-sge-submit cfii-lsf-submit cfii-condor-submit; do
+        expect 2 "$w without arguments" "$w"
+        grep -q "usage:" "$dir/err" && ok || bad "$w usage: $(cat "$dir/err")"
+    done
     if command -v man >/dev/null; then
         MANPATH="$p/share/man" MANWIDTH=80 man -P cat cfii >"$dir/man" 2>"$dir/err" && ok ||
             bad "man cfii: $(cat "$dir/err")"
