@@ -11,8 +11,8 @@
 #    which cfii must keep building and working with;
 #  - build-asan/: under AddressSanitizer and UndefinedBehaviorSanitizer.
 # The last three leave out the tests that do not touch what they change
-# (valgrind, SLURM and plots; under the sanitizers valgrind, SLURM and the
-# installation),
+# (valgrind, SLURM, Grid Engine and plots; under the sanitizers valgrind,
+# SLURM, Grid Engine and the installation),
 # and build-system/ the scenario loader's walk over every value (values), a
 # few hundred short runs of `cfii check`: Debian 13's libsundials links
 # OpenMPI, whose loading makes each start 0.15 s.
@@ -34,7 +34,7 @@ echo "cfii: the same tests against SUNDIALS ${odir##*-}"
 cmake -S . -B "build-sundials$other" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DSUNDIALS_DIR="$odir/lib/cmake/sundials" -DCFII_COMPARE_WITH="$PWD/build/cfii" >/dev/null
 cmake --build "build-sundials$other" -j"$(nproc)" >/dev/null
-(cd "build-sundials$other" && ctest --output-on-failure -E "^(valgrind|slurm|plots)$")
+(cd "build-sundials$other" && ctest --output-on-failure -E "^(valgrind|slurm|gridengine|plots)$")
 
 echo "cfii: the same tests against the system's SUNDIALS and muparser"
 multiarch=$(gcc -print-multiarch 2>/dev/null || echo x86_64-linux-gnu)
@@ -42,10 +42,10 @@ cmake -S . -B build-system -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DSUNDIALS_DIR="/usr/lib/$multiarch/cmake/sundials" \
     -Dmuparser_DIR="/usr/lib/$multiarch/cmake/muparser" >/dev/null
 cmake --build build-system -j"$(nproc)" >/dev/null
-(cd build-system && ctest --output-on-failure -E "^(valgrind|slurm|plots|values)$")
+(cd build-system && ctest --output-on-failure -E "^(valgrind|slurm|gridengine|plots|values)$")
 
 echo "cfii: the tests under AddressSanitizer and UndefinedBehaviorSanitizer"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCFII_SANITIZE=ON >/dev/null
 cmake --build build-asan -j"$(nproc)" >/dev/null
 cd build-asan
-ctest --output-on-failure -E "^(valgrind|slurm|install)$"
+ctest --output-on-failure -E "^(valgrind|slurm|gridengine|install)$"

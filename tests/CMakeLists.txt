@@ -23,6 +23,9 @@ add_test(NAME schedulers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/schedulers.sh 
 add_test(NAME submit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/submit.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME submit_schedulers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/submit-schedulers.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
+# A one-host Grid Engine; skipped (77) where its packages cannot be installed.
+add_test(NAME gridengine COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gridengine.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
+set_tests_properties(gridengine PROPERTIES SKIP_RETURN_CODE 77)
 # valgrind's memcheck replaces malloc only in a dynamically linked program,
 # and LD_PRELOAD (tests/nomem.sh) needs one too: when cfii is linked
 # statically (CMakeLists.txt), those tests run its twin, the same main.c on
@@ -62,7 +65,7 @@ add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJ
          ${PROJECT_SOURCE_DIR})
 
 # The quick subset (ctest -L quick): the unit and simulation suites and the
-# command line, no valgrind, SLURM, plots or large runs; what CI runs as an
+# command line, no valgrind, SLURM, Grid Engine, plots or large runs; what CI runs as an
 # ordinary user.
 set_tests_properties(expr numfmt controller scenario closedloop example1 paper sweep reference cli bounds
                      sweep_cli schedulers outputs submit submit_schedulers install PROPERTIES LABELS quick)
