@@ -126,7 +126,7 @@ static int present(const scheduler *sc)
     return s && !(sc->zero_none && whole(s, INT_MAX, &v) && v == 0);
 }
 
-/* One quantity of the array: its value and where it came from. */
+/* One quantity of the array, and whether anything said it. */
 typedef struct field {
     long long v;
     int set;
@@ -146,7 +146,7 @@ static int read_var(const scheduler *sc, const char *name, field *f, cfii_msg *m
     return 1;
 }
 
-/* "NAME=V, " to the context line at *at. */
+/* ", NAME=V" (the first without the comma) at the end of ctx, if f is set. */
 static void add_ctx(char *ctx, size_t size, const char *name, const field *f)
 {
     const size_t len = strlen(ctx);
