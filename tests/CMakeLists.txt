@@ -20,8 +20,13 @@ add_test(NAME plots COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plots.sh $<TARGET_F
 add_test(NAME chain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/chain.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME sweep_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/outputs.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
+add_test(NAME schedulers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/schedulers.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME submit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/submit.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
+add_test(NAME submit_schedulers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/submit-schedulers.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
 add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
+# A one-host Grid Engine; skipped (77) where its packages cannot be installed.
+add_test(NAME gridengine COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gridengine.sh $<TARGET_FILE:cfii> ${PROJECT_SOURCE_DIR})
+set_tests_properties(gridengine PROPERTIES SKIP_RETURN_CODE 77)
 # valgrind's memcheck replaces malloc only in a dynamically linked program,
 # and LD_PRELOAD (tests/nomem.sh) needs one too: when cfii is linked
 # statically (CMakeLists.txt), those tests run its twin, the same main.c on
@@ -61,10 +66,10 @@ add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install.sh ${PROJ
          ${PROJECT_SOURCE_DIR})
 
 # The quick subset (ctest -L quick): the unit and simulation suites and the
-# command line, no valgrind, SLURM, plots or large runs; what CI runs as an
+# command line, no valgrind, SLURM, Grid Engine, plots or large runs; what CI runs as an
 # ordinary user.
 set_tests_properties(expr numfmt controller scenario closedloop example1 paper sweep reference cli metrics
-                     bounds sweep_cli outputs submit install PROPERTIES LABELS quick)
+                     bounds sweep_cli schedulers outputs submit submit_schedulers install PROPERTIES LABELS quick)
 # No time limit on any test (ctest's default is 1500 s).
 get_property(all DIRECTORY PROPERTY TESTS)
 set_tests_properties(${all} PROPERTIES TIMEOUT 0)
