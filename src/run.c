@@ -117,7 +117,15 @@ void run_file(const char *scenario, char *const *sets, size_t nsets, const run_o
                          o->version,
                          rc ? out->msg.text : rc_bound ? bmsg.text : NULL,
                          o->diag};
-        cfii_status rs = sum ? CFII_OK : of_open(o->summary, &sum, &smsg);
+        /* A signal that came before the FIFO's open would not end its
+         * wait: the run is interrupted already. */
+        cfii_status rs = CFII_OK;
+        if (!sum && o->stop && *o->stop) {
+            cfii_msgf(&smsg, "interrupted before opening %s", o->summary);
+            rs = CFII_EINTR;
+        } else if (!sum) {
+            rs = of_open(o->summary, &sum, &smsg);
+        }
         if (!rs) rs = out_summary(r, sum, &meta, &smsg);
         if (rs && !rc) {
             rc = rs;

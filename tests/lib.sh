@@ -57,13 +57,32 @@ for r in rows: print(",".join(r[:i] + r[i + 1:]))' "$1"
 # Debian 13's OpenMPI, which its libsundials links, does.)
 wait_asleep() {
     local caught wchan
+    # Whether this kernel shows wait channels: a sleeping process's is a
+    # name. (A running process's is 0 everywhere, so 0 alone says nothing:
+    # taking it with a sleeping state for "waits on the FIFO" let SIGTERM
+    # come before the wait, at any short sleep on the way there.)
+    if [ -z "${wchan_shown-}" ]; then
+        sleep 5 &
+        local s=$!
+        wchan_shown=0
+        while kill -0 "$s" 2>/dev/null; do
+            wchan=$(cat "/proc/$s/wchan" 2>/dev/null)
+            case "$wchan" in
+            "" | 0) [ "$(sed 's/^.*) \(.\).*/\1/' "/proc/$s/stat" 2>/dev/null)" = S ] && break ;;
+            *) wchan_shown=1 && break ;;
+            esac
+            sleep 0.01
+        done
+        kill "$s" 2>/dev/null
+        wait "$s" 2>/dev/null
+    fi
     while kill -0 "$1" 2>/dev/null; do
         caught=$(sed -n 's/^SigCgt:[[:space:]]*//p' "/proc/$1/status" 2>/dev/null)
         wchan=$(cat "/proc/$1/wchan" 2>/dev/null)
         if [ -n "$caught" ] && (((0x$caught >> 14) & 1)); then
             case "$wchan" in
             *pipe* | *fifo* | wait_for_partner) return 0 ;;
-            "" | 0) [ "$(sed 's/^.*) \(.\).*/\1/' "/proc/$1/stat" 2>/dev/null)" = S ] && return 0 ;;
+            "" | 0) [ "$wchan_shown" = 0 ] && [ "$(sed 's/^.*) \(.\).*/\1/' "/proc/$1/stat" 2>/dev/null)" = S ] && return 0 ;;
             esac
         fi
         sleep 0.01
