@@ -201,7 +201,8 @@ kill "$writer"
 wait "$writer" 2>/dev/null
 # A run into a FIFO that is stopped: its rows so far went to the reader, and
 # the message says that they are all there is, not that the CSV is complete.
-cat "$dir/fifo" >"$dir/fifo-rows.csv" &
+: >"$dir/fifo-rows.csv" # before the reader's shell makes it: the wait below reads it
+cat "$dir/fifo" >>"$dir/fifo-rows.csv" &
 reader=$!
 "$cfii" run "$src/scenarios/example1.yaml" -q -o "$dir/fifo" --set time.end=100000 2>"$dir/err" &
 p=$!
@@ -357,7 +358,7 @@ for sig in INT TERM HUP PIPE KILL; do
     "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/long.csv" -q "${long[@]}" 2>"$dir/err" &
     pid=$!
     # The run's own file, long.csv.partial.PID, until it ends.
-    for _ in $(seq 100); do [ "$( { cat "$dir"/long.csv.partial.* | wc -l; } 2>/dev/null || echo 0)" -ge 3 ] && break; sleep 0.05; done
+    while [ "$( { cat "$dir"/long.csv.partial.* | wc -l; } 2>/dev/null || echo 0)" -lt 3 ] && kill -0 "$pid" 2>/dev/null; do sleep 0.01; done
     kill -"$sig" "$pid"
     wait "$pid"
     rc=$?
@@ -383,7 +384,7 @@ ls "$dir" | grep -q "tmp" && bad "temporary files left: $(ls "$dir")" || ok
 rm -f "$dir/long.csv" "$dir/long.csv.partial"
 "$cfii" run "$src/scenarios/example1.yaml" -o "$dir/long.csv" --summary "$dir/long.json" -q "${long[@]}" 2>"$dir/err" &
 pid=$!
-for _ in $(seq 100); do [ "$( { cat "$dir"/long.csv.partial.* | wc -l; } 2>/dev/null || echo 0)" -ge 3 ] && break; sleep 0.05; done
+while [ "$( { cat "$dir"/long.csv.partial.* | wc -l; } 2>/dev/null || echo 0)" -lt 3 ] && kill -0 "$pid" 2>/dev/null; do sleep 0.01; done
 kill -TERM "$pid"
 wait "$pid"
 python3 -c "

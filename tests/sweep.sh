@@ -270,14 +270,17 @@ ls "$dir/full/runs" | grep -q '\.csv$' && bad "CSV kept without --keep-csv" || o
 [ "$(cut -d, -f2 "$dir/r1/summary.csv")" = "$(cut -d, -f2 "$dir/r2/summary.csv")" ] && ok || bad "draws differ"
 
 # SIGTERM stops a sweep: finished runs kept, no summary, no temporary files, exit 143.
-# Sixteen runs of 200 s (about 0.1 s each here), so that the sweep is still
-# running when the second run's row appears and the signal comes.
+# The last of sixteen runs is held by another process, so that the sweep is
+# still running (waiting for it, at the latest) when the second run's row
+# appears and the signal comes.
+hold "$dir/term" 15
 "$cfii" sweep "$scn" -d "$dir/term" --set time.end=200 --grid controller.defaults.k=4,4.25,4.5,4.75,5,5.25,5.5,5.75,6,6.25,6.5,6.75,7,7.25,7.5,7.75 --jobs 2 -q 2>"$dir/err" &
 pid=$!
-for _ in $(seq 200); do [ "$(ls "$dir/term/runs" 2>/dev/null | grep -c '\.row$')" -ge 2 ] && break; sleep 0.05; done
+wait_rows "$dir/term" 2 "$pid"
 kill -TERM "$pid"
 wait "$pid"
 rc=$?
+release
 [ "$rc" = 143 ] && ok || bad "sweep SIGTERM: exit $rc: $(cat "$dir/err")"
 [ -e "$dir/term/summary.csv" ] && bad "a summary after SIGTERM" || ok
 ls "$dir/term/runs" | grep -q tmp && bad "temporary files after SIGTERM" || ok
