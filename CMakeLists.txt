@@ -316,6 +316,7 @@ install(FILES scripts/cfiiplot.py scripts/cfiicsv.py scripts/requirements.txt
 file(RELATIVE_PATH SCRIPTS_TO_BIN ${CMAKE_INSTALL_FULL_DATADIR}/cfii/scripts ${CMAKE_INSTALL_FULL_BINDIR})
 file(WRITE ${PROJECT_BINARY_DIR}/wrappers/cfii-bindir "${SCRIPTS_TO_BIN}\n")
 install(FILES ${PROJECT_BINARY_DIR}/wrappers/cfii-bindir DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/scripts)
+install(FILES scripts/submit-args.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii)
 install(PROGRAMS scripts/slurm/submit.sh scripts/slurm/sweep.sbatch scripts/slurm/merge.sbatch
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cfii/slurm)
 install(PROGRAMS scripts/pbs/submit.sh scripts/pbs/sweep.pbs scripts/pbs/merge.pbs

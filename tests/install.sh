@@ -17,7 +17,7 @@ for f in bin/cfii bin/cfii-plot bin/cfii-plot-sweep bin/cfii-check-bounds bin/cf
     share/cfii/scenarios/example2_usv.yaml share/cfii/scripts/plot.py share/cfii/scripts/cfiiplot.py \
     share/cfii/scripts/plot-sweep.py share/cfii/scripts/cfii-bindir share/cfii/scripts/cfiicsv.py \
     share/cfii/scripts/check_bounds.py share/cfii/slurm/sweep.sbatch share/cfii/slurm/merge.sbatch \
-    share/cfii/slurm/submit.sh share/cfii/pbs/submit.sh share/cfii/pbs/sweep.pbs share/cfii/pbs/merge.pbs \
+    share/cfii/submit-args.sh share/cfii/slurm/submit.sh share/cfii/pbs/submit.sh share/cfii/pbs/sweep.pbs share/cfii/pbs/merge.pbs \
     share/cfii/gridengine/submit.sh share/cfii/gridengine/sweep.sge share/cfii/gridengine/merge.sge \
     share/cfii/lsf/submit.sh share/cfii/lsf/sweep.lsf share/cfii/lsf/merge.lsf \
     share/cfii/htcondor/submit.sh share/cfii/htcondor/sweep.sh share/cfii/htcondor/merge.sh \

@@ -19,24 +19,10 @@
 # the DAG has ended (condor_wait), with the merge's status (1 when it did
 # not run: a shard failed).
 set -euo pipefail
-usage() {
-    [ $# = 0 ] || echo "$(basename "$0"): $*" >&2
-    echo "usage: $0 N SCENARIO OUTDIR [cfii sweep options...]" >&2
-    exit 2
-}
-[ $# -ge 3 ] || usage
-n=$1
-case $n in
-'' | *[!0-9]*) usage "N, the number of shards, must be a whole number, 1 or more (not '$n')" ;;
-esac
-# At most 7 digits (no overflow below), leading zeros read as decimal.
-[ ${#n} -le 7 ] && [ $((10#$n)) -ge 1 ] ||
-    usage "N, the number of shards, must be a whole number from 1 to 9999999 (not '$n')"
-n=$((10#$n))
-[ -n "$2" ] || usage "the SCENARIO is empty"
-[ -n "$3" ] || usage "the OUTDIR is empty"
-shift
 here=$(cd "$(dirname "$0")" && pwd)
+. "$here/../submit-args.sh"
+submit_args "$@"
+shift
 cfii=${CFII:-cfii}
 # The program by its full path: a job's PATH may differ.
 case $cfii in

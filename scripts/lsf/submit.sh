@@ -16,24 +16,10 @@
 # the PATH). With WAIT=1 it returns when the merge job has ended (bsub -K),
 # with its status.
 set -euo pipefail
-usage() {
-    [ $# = 0 ] || echo "$(basename "$0"): $*" >&2
-    echo "usage: $0 N SCENARIO OUTDIR [cfii sweep options...]" >&2
-    exit 2
-}
-[ $# -ge 3 ] || usage
-n=$1
-case $n in
-'' | *[!0-9]*) usage "N, the number of shards, must be a whole number, 1 or more (not '$n')" ;;
-esac
-# At most 7 digits (no overflow below), leading zeros read as decimal.
-[ ${#n} -le 7 ] && [ $((10#$n)) -ge 1 ] ||
-    usage "N, the number of shards, must be a whole number from 1 to 9999999 (not '$n')"
-n=$((10#$n))
-[ -n "$2" ] || usage "the SCENARIO is empty"
-[ -n "$3" ] || usage "the OUTDIR is empty"
-shift
 here=$(cd "$(dirname "$0")" && pwd)
+. "$here/../submit-args.sh"
+submit_args "$@"
+shift
 export CFII=${CFII:-cfii}
 outdir=$2
 export CFII_SWEEP_ARGC=$#
