@@ -319,13 +319,7 @@ static cfii_status canonical(sw_def *d)
         free(b);
         return rc;
     }
-    struct sha256_ctx sha;
-    uint8_t dig[SHA256_DIGEST_SIZE];
-    sha256_init(&sha);
-    sha256_update(&sha, len, (const uint8_t *)b);
-    sha256_digest(&sha, sizeof dig, dig);
-    for (int i = 0; i < SHA256_DIGEST_SIZE; i++)
-        snprintf(d->id + 2 * i, 3, "%02x", dig[i]);
+    sw_sha256_hex(b, len, d->id);
     d->canonical = b;
     return CFII_OK;
 }
